@@ -1,0 +1,47 @@
+# SPDX-License-Identifier: MIT
+# Single entry point. Every target sets up .venv itself when it is missing or stale.
+#   make venv       set-up only (.venv with Python >= 3.12, the project and its extras)
+#   make report     the main job: the verification report into report/ (quick profile)
+#   make test       the default test suite (serial, then the MPI-marked tests on 2 ranks)
+#   make test-slow  the slow tests too
+#   make lint       ruff + mypy
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+EXTRAS ?= wheel,viz,mesh,test,dev
+NP ?= 2
+REPORT_DIR ?= report
+PYTEST_ARGS ?=
+STAMP := $(VENV)/.installed-$(shell echo "$(EXTRAS)" | tr ',' '-')
+
+.PHONY: venv report test test-slow test-mpi lint clean
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml tools/find_python.sh
+	@set -e; \
+	if [ ! -x "$(PY)" ]; then \
+	  base="$$(tools/find_python.sh)"; \
+	  echo "creating $(VENV) with $$base ($$($$base --version))"; \
+	  "$$base" -m venv "$(VENV)"; \
+	fi; \
+	"$(PY)" -m pip install --quiet --upgrade pip; \
+	"$(PY)" -m pip install --quiet -e ".[$(EXTRAS)]"; \
+	"$(VENV)/bin/cdbbm" --version; \
+	touch "$@"
+
+report: venv
+	$(VENV)/bin/cdbbm verify --quick --out $(REPORT_DIR)
+
+test: venv
+	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
+	$(VENV)/bin/mpiexec -n $(NP) $(PY) -m pytest -m "mpi and not slow" -p no:cacheprovider -q $(PYTEST_ARGS)
+
+test-slow: venv
+	$(PY) -m pytest -m slow $(PYTEST_ARGS)
+
+lint: venv
+	$(VENV)/bin/ruff check cdbbm_fx reference_fem verification demos tests
+	$(VENV)/bin/mypy cdbbm_fx reference_fem verification
+
+clean:
+	rm -rf $(VENV) $(REPORT_DIR) .pytest_cache

@@ -1,0 +1,732 @@
+# SPDX-License-Identifier: MIT
+r"""Bilinear traction–separation law and mixed-mode failure criterion (pure NumPy).
+
+This module implements the constitutive law of the cohesive springs (CSs) of the CDBBM
+(Sun, Chen, Yong & Chen, *Mathematics* 2024, 12, 2533, Section 5, Eqs. 31–36, Figure 4),
+which is the discrete cohesive zone model of Xie & Waas (*Eng. Fract. Mech.* 73, 2006,
+1783–1796). The same functions serve the CDBBM cohesive springs and the node-pair springs
+of the finite-element reference model, so everything here is **per unit area**:
+
+* openings :math:`\delta` in mm,
+* tractions :math:`t` in MPa (N/mm²),
+* stiffnesses per area :math:`K` in N/mm³,
+* energies per area :math:`G` in N/mm.
+
+A caller multiplies by the tributary area of each spring, :math:`A = \ell B` (mm²), to get
+forces (N), spring stiffnesses (N/mm) and energies (N·mm). All functions are vectorised
+over arrays of springs of shape ``(n,)``; there is no Python loop per spring.
+
+Derivation
+----------
+The paper's extracted Eqs. 31–36 lost their fraction bars; they are re-derived here from
+Figure 4 (a triangle in the traction–opening plane) for one mode with initial stiffness
+:math:`K_0`, strength :math:`\sigma_c` and fracture energy :math:`G_c`
+(normal: :math:`K_{n0}, \sigma_c, G_{Ic}`; shear: :math:`K_{s0}, \tau_c, G_{IIc}`).
+
+1. **Openings (Eq. 31).** The peak is reached at the *onset opening*
+   :math:`\delta_0 = \sigma_c / K_0` (the paper's :math:`\delta_c, \gamma_c`). The area of
+   the triangle is the fracture energy, :math:`G_c = \tfrac12 \sigma_c \delta_f`, so the
+   *final opening* is :math:`\delta_f = 2 G_c / \sigma_c` (the paper's
+   :math:`\delta_m, \gamma_m`). A softening branch exists only if
+   :math:`\delta_f > \delta_0`, i.e. :math:`\sigma_c^2 < 2 K_0 G_c`; otherwise the law
+   would snap back at the material point, and :class:`BilinearLaw` refuses it.
+2. **Envelope.** :math:`t_{env}(\delta) = K_0 \delta` for :math:`0 \le \delta \le \delta_0`,
+   :math:`t_{env}(\delta) = \sigma_c (\delta_f - \delta)/(\delta_f - \delta_0)` for
+   :math:`\delta_0 < \delta < \delta_f`, and 0 for :math:`\delta \ge \delta_f`.
+3. **History and secant (Eqs. 33–34).** The history variable of a mode is the largest
+   opening ever reached, :math:`\kappa = \max_{\tau \le t} \delta(\tau)` (normal: positive
+   part of the opening; shear: its absolute value); it never decreases. The secant
+   stiffness is :math:`k_{sec}(\kappa) = K_0` for :math:`\kappa \le \delta_0` and
+   :math:`k_{sec}(\kappa) = t_{env}(\kappa)/\kappa
+   = \frac{\sigma_c}{\kappa}\,\frac{\delta_f - \kappa}{\delta_f - \delta_0}` beyond
+   (Eqs. 33/34, with :math:`d = \kappa`), zero for :math:`\kappa \ge \delta_f`. The
+   traction is :math:`t = k_{sec}(\kappa)\,\delta`: unloading and reloading follow the
+   secant to the origin. Shear is odd in the opening; a compressive normal opening
+   (:math:`\delta_n < 0`) never softens and carries :math:`t_n = K_{comp}\,\delta_n`
+   (:math:`K_{comp} = K_{n0}` unless set).
+4. **Consistent tangent.** With the history :math:`\kappa_{old}` of the last converged
+   state, :math:`\partial t / \partial \delta = -\sigma_c/(\delta_f - \delta_0)` when the
+   spring is loading on the softening branch (:math:`\delta \ge \kappa_{old}` and
+   :math:`\delta_0 < \delta < \delta_f`) and the secant otherwise.
+5. **Energies and mixed mode (Eqs. 35–36).** The energy absorbed per area in a mode is the
+   area under the envelope up to :math:`\kappa`:
+   :math:`G(\kappa) = \tfrac12 K_0 \kappa^2` for :math:`\kappa \le \delta_0`, and
+   :math:`G(\kappa) = G_c - \tfrac12\, t_{env}(\kappa)\,(\delta_f - \kappa)` beyond (the
+   fracture energy minus the triangle still ahead), which is continuous at
+   :math:`\delta_0` and equals :math:`G_c` from :math:`\delta_f` on. The spring fails when
+   :math:`(G_I/G_{Ic})^p + (G_{II}/G_{IIc})^p \ge 1` (Eq. 35 with :math:`p = 2`; the
+   linear form :math:`p = 1` is offered too) or when either :math:`\kappa` reaches its
+   :math:`\delta_f`.
+
+Choice about Eq. 36
+-------------------
+The paper prints :math:`G_I = (d_n - \delta_c)/(\delta_m - \delta_c)\,G_{Ic}` (and the
+analogue for shear): a measure linear in the opening that is zero at the onset of
+softening and ignores the elastic energy :math:`\tfrac12 \sigma_c \delta_0`. It is not an
+energy release rate, so it contradicts the energy meaning Eq. 35 gives to
+:math:`G_I, G_{II}`; it makes a mixed-mode spring fail later than the energy form does,
+and it cannot fail a spring that is still elastic in both modes. The default,
+:attr:`EnergyMeasure.WORK`, is the energy form of item 5 (Xie & Waas 2006). The printed
+form is available as :attr:`EnergyMeasure.PAPER_EQ36` so the two can be compared; it is
+clipped to :math:`[0, G_c]`. The choice affects only *when* a spring fails; the
+dissipated energy is always computed from the work.
+
+Failure and dissipation
+-----------------------
+Failure is sticky. A failed spring carries no shear traction and no tensile traction; it
+carries the compressive normal traction :math:`K_{comp}\,\delta_n` (a contact-like
+penalty) if ``compression_after_failure`` is true (the FE reference) and nothing if it is
+false (the CDBBM hands compression over to its contact module). The histories of a failed
+spring are frozen at the values they had when it failed.
+
+The energy dissipated per area by an intact spring is
+:math:`\sum_{modes} \big[G(\kappa) - \tfrac12 k_{sec}(\kappa)\kappa^2\big]` (the area
+between the envelope and the secant). When a spring fails, the elastic energy it stores
+at that moment, :math:`\tfrac12 k_{sec}\delta^2` per mode (tensile and shear parts only),
+is released at once and counted as dissipated, so its dissipated energy is fixed at
+:math:`\sum_{modes} \big[G(\kappa) - \tfrac12 k_{sec}(\kappa)(\kappa^2 - \delta^2)\big]`,
+which is the total work done on the spring. This is :math:`\sum_{modes} G(\kappa)` when
+every mode is at its largest opening at failure (pure-mode and proportional paths), and
+:math:`G_c` per mode that reached :math:`\delta_f`. The value is stored in
+:attr:`CohesiveState.failure_energy` because it depends on the openings at failure, which
+the histories alone do not record.
+
+Damage for output is :math:`d = 1 - k_{sec}/K_0` per mode, combined as the larger of the
+two; a failed spring has damage 1.
+"""
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import NamedTuple, Self
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "BilinearLaw",
+    "CohesiveResponse",
+    "CohesiveState",
+    "EnergyMeasure",
+    "MixedModeCriterion",
+    "MixedModeLaw",
+    "dissipated_energy_density",
+    "evaluate_cohesive",
+]
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+class MixedModeCriterion(Enum):
+    """Power-law mixed-mode failure criterion (paper Eq. 35).
+
+    The spring fails when :math:`(G_I/G_{Ic})^p + (G_{II}/G_{IIc})^p \\ge 1`.
+    """
+
+    QUADRATIC = 2
+    """:math:`p = 2`, the paper's Eq. 35 (default)."""
+    LINEAR = 1
+    """:math:`p = 1`."""
+
+    @property
+    def power(self) -> int:
+        """The exponent :math:`p` of the criterion."""
+        return int(self.value)
+
+
+class EnergyMeasure(Enum):
+    """Measure of the per-mode energies :math:`G_I, G_{II}` fed to the criterion.
+
+    See the module docstring, "Choice about Eq. 36".
+    """
+
+    WORK = "work"
+    """Energy absorbed per area, the area under the envelope up to :math:`\\kappa`."""
+    PAPER_EQ36 = "paper_eq36"
+    """The paper's printed Eq. 36: :math:`G_c\\,(\\kappa - \\delta_0)/(\\delta_f - \\delta_0)`,
+    clipped to :math:`[0, G_c]`."""
+
+
+def _check_positive_finite(owner: str, name: str, value: object) -> float:
+    """Return ``value`` as a float, or raise naming the field if not positive and finite."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{owner}.{name} must be a real number, got {value!r}")
+    x = float(value)
+    if not np.isfinite(x) or x <= 0.0:
+        raise ValueError(f"{owner}.{name} must be positive and finite, got {x!r}")
+    return x
+
+
+@dataclass(frozen=True)
+class BilinearLaw:
+    """Bilinear (triangular) traction–separation law of one mode (paper Eqs. 31–34).
+
+    Args:
+        stiffness: Initial stiffness per area :math:`K_0` (N/mm³).
+        strength: Cohesive strength :math:`\\sigma_c` or :math:`\\tau_c` (MPa).
+        fracture_energy: Critical energy release rate :math:`G_c` (N/mm).
+
+    Raises:
+        ValueError: If a field is not positive and finite, or if
+            :math:`\\sigma_c^2 \\ge 2 K_0 G_c` (no softening branch: snap-back).
+        TypeError: If a field is not a real number.
+    """
+
+    stiffness: float
+    strength: float
+    fracture_energy: float
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness", "strength", "fracture_energy"):
+            object.__setattr__(
+                self, name, _check_positive_finite("BilinearLaw", name, getattr(self, name))
+            )
+        d0, df = self.onset_opening, self.final_opening
+        if not df > d0:
+            raise ValueError(
+                "BilinearLaw: final opening 2*fracture_energy/strength = "
+                f"{df:.6g} mm must exceed onset opening strength/stiffness = {d0:.6g} mm, "
+                "i.e. strength**2 < 2*stiffness*fracture_energy is required "
+                f"({self.strength**2:.6g} >= {2.0 * self.stiffness * self.fracture_energy:.6g}"
+                "): the law would be snap-back at the material point. Raise the stiffness "
+                "(refine the mesh: K0 = E/h), or lower the strength."
+            )
+
+    @property
+    def onset_opening(self) -> float:
+        """Opening at peak traction :math:`\\delta_0 = \\sigma_c/K_0` (mm), paper's δc."""
+        return self.strength / self.stiffness
+
+    @property
+    def final_opening(self) -> float:
+        """Opening at zero traction :math:`\\delta_f = 2 G_c/\\sigma_c` (mm), paper's δm."""
+        return 2.0 * self.fracture_energy / self.strength
+
+    @property
+    def softening_slope(self) -> float:
+        """Slope of the softening branch :math:`-\\sigma_c/(\\delta_f - \\delta_0)` (N/mm³)."""
+        return -self.strength / (self.final_opening - self.onset_opening)
+
+    def envelope(self, opening: npt.ArrayLike) -> FloatArray:
+        """Traction on the monotonic-loading envelope.
+
+        The envelope is odd in the opening: :math:`t = \\mathrm{sign}(\\delta)\\,
+        t_{env}(|\\delta|)`. (Compression of the normal mode is handled by
+        :class:`MixedModeLaw`, not here.)
+
+        Args:
+            opening: Opening :math:`\\delta` (mm), any shape.
+
+        Returns:
+            Traction (MPa), same shape as ``opening``.
+        """
+        s = np.asarray(opening, dtype=np.float64)
+        m = np.abs(s)
+        d0, df = self.onset_opening, self.final_opening
+        soft = self.strength * (df - m) / (df - d0)
+        t = np.where(m <= d0, self.stiffness * m, np.where(m < df, soft, 0.0))
+        return np.asarray(np.copysign(t, s), dtype=np.float64)
+
+    def energy(self, kappa: npt.ArrayLike) -> FloatArray:
+        """Energy per area absorbed up to the history :math:`\\kappa` (area under envelope).
+
+        :math:`G(\\kappa) = \\tfrac12 K_0\\kappa^2` for :math:`\\kappa \\le \\delta_0`,
+        :math:`G_c - \\tfrac12 t_{env}(\\kappa)(\\delta_f - \\kappa)` beyond, :math:`G_c` from
+        :math:`\\delta_f` on.
+
+        Args:
+            kappa: Largest opening reached (mm), any shape; its absolute value is used.
+
+        Returns:
+            Energy per area (N/mm), same shape as ``kappa``.
+        """
+        m = np.abs(np.asarray(kappa, dtype=np.float64))
+        d0, df = self.onset_opening, self.final_opening
+        t = self.envelope(m)
+        remaining = 0.5 * t * np.maximum(df - m, 0.0)
+        g = np.where(m <= d0, 0.5 * self.stiffness * m * m, self.fracture_energy - remaining)
+        return np.asarray(g, dtype=np.float64)
+
+    def paper_energy(self, kappa: npt.ArrayLike) -> FloatArray:
+        """The paper's printed Eq. 36 measure :math:`G_c (\\kappa-\\delta_0)/(\\delta_f-\\delta_0)`.
+
+        Clipped to :math:`[0, G_c]`: zero up to the onset of softening, :math:`G_c` from
+        :math:`\\delta_f` on. Not an energy; see the module docstring.
+
+        Args:
+            kappa: Largest opening reached (mm), any shape; its absolute value is used.
+
+        Returns:
+            The measure (N/mm), same shape as ``kappa``.
+        """
+        m = np.abs(np.asarray(kappa, dtype=np.float64))
+        d0, df = self.onset_opening, self.final_opening
+        ratio = np.clip((m - d0) / (df - d0), 0.0, 1.0)
+        return np.asarray(self.fracture_energy * ratio, dtype=np.float64)
+
+    def secant(self, kappa: npt.ArrayLike) -> FloatArray:
+        """Secant stiffness per area for the history :math:`\\kappa` (paper Eqs. 33/34).
+
+        Args:
+            kappa: Largest opening reached (mm), any shape; its absolute value is used.
+
+        Returns:
+            :math:`K_0` for :math:`\\kappa \\le \\delta_0`, :math:`t_{env}(\\kappa)/\\kappa`
+            beyond, 0 from :math:`\\delta_f` on (N/mm³), same shape as ``kappa``.
+        """
+        m = np.abs(np.asarray(kappa, dtype=np.float64))
+        t = self.envelope(m)
+        k = np.full(m.shape, self.stiffness, dtype=np.float64)
+        np.divide(t, m, out=k, where=m > self.onset_opening)
+        return k
+
+    def dissipated(self, kappa: npt.ArrayLike) -> FloatArray:
+        """Energy per area dissipated at history :math:`\\kappa`, intact spring.
+
+        :math:`G(\\kappa) - \\tfrac12 k_{sec}(\\kappa)\\kappa^2`: the area between the envelope
+        and the secant.
+
+        Args:
+            kappa: Largest opening reached (mm), any shape; its absolute value is used.
+
+        Returns:
+            Energy per area (N/mm), same shape as ``kappa``.
+        """
+        m = np.abs(np.asarray(kappa, dtype=np.float64))
+        return np.asarray(self.energy(m) - 0.5 * self.secant(m) * m * m, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class MixedModeLaw:
+    """Normal and shear bilinear laws with a mixed-mode failure criterion (Eqs. 31–36).
+
+    Args:
+        normal: Law of the normal (mode I) spring: :math:`K_{n0}, \\sigma_c, G_{Ic}`.
+        shear: Law of the shear (mode II) spring: :math:`K_{s0}, \\tau_c, G_{IIc}`.
+        criterion: Power of the criterion (Eq. 35); quadratic by default.
+        energy_measure: Measure of :math:`G_I, G_{II}` in the criterion (Eq. 36 choice).
+        compression_stiffness: Stiffness per area :math:`K_{comp}` under a compressive
+            normal opening (N/mm³); ``None`` means :math:`K_{n0}`.
+        compression_after_failure: Whether a failed spring still carries compressive normal
+            traction :math:`K_{comp}\\,\\delta_n` (True: FE reference; False: the CDBBM,
+            which hands compression to its contact module).
+
+    Raises:
+        TypeError: If a field has the wrong type.
+        ValueError: If ``compression_stiffness`` is not positive and finite.
+    """
+
+    normal: BilinearLaw
+    shear: BilinearLaw
+    criterion: MixedModeCriterion = MixedModeCriterion.QUADRATIC
+    energy_measure: EnergyMeasure = EnergyMeasure.WORK
+    compression_stiffness: float | None = None
+    compression_after_failure: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("normal", "shear"):
+            if not isinstance(getattr(self, name), BilinearLaw):
+                raise TypeError(
+                    f"MixedModeLaw.{name} must be a BilinearLaw, got {getattr(self, name)!r}"
+                )
+        if not isinstance(self.criterion, MixedModeCriterion):
+            raise TypeError(
+                f"MixedModeLaw.criterion must be a MixedModeCriterion, got {self.criterion!r}"
+            )
+        if not isinstance(self.energy_measure, EnergyMeasure):
+            raise TypeError(
+                "MixedModeLaw.energy_measure must be an EnergyMeasure, "
+                f"got {self.energy_measure!r}"
+            )
+        if self.compression_stiffness is not None:
+            object.__setattr__(
+                self,
+                "compression_stiffness",
+                _check_positive_finite(
+                    "MixedModeLaw", "compression_stiffness", self.compression_stiffness
+                ),
+            )
+        if not isinstance(self.compression_after_failure, (bool, np.bool_)):
+            raise TypeError(
+                "MixedModeLaw.compression_after_failure must be a bool, "
+                f"got {self.compression_after_failure!r}"
+            )
+        object.__setattr__(self, "compression_after_failure", bool(self.compression_after_failure))
+
+    @property
+    def effective_compression_stiffness(self) -> float:
+        """Stiffness per area under compression :math:`K_{comp}` (N/mm³)."""
+        if self.compression_stiffness is None:
+            return self.normal.stiffness
+        return self.compression_stiffness
+
+    def mode_energies(
+        self, kappa_normal: npt.ArrayLike, kappa_shear: npt.ArrayLike
+    ) -> tuple[FloatArray, FloatArray]:
+        """Per-mode energies :math:`G_I, G_{II}` in the selected :class:`EnergyMeasure`.
+
+        Args:
+            kappa_normal: Normal history (mm).
+            kappa_shear: Shear history (mm).
+
+        Returns:
+            ``(G_I, G_II)`` (N/mm), shaped like the inputs.
+        """
+        if self.energy_measure is EnergyMeasure.WORK:
+            return self.normal.energy(kappa_normal), self.shear.energy(kappa_shear)
+        return self.normal.paper_energy(kappa_normal), self.shear.paper_energy(kappa_shear)
+
+    def criterion_value(
+        self, kappa_normal: npt.ArrayLike, kappa_shear: npt.ArrayLike
+    ) -> FloatArray:
+        """Left side of Eq. 35, :math:`(G_I/G_{Ic})^p + (G_{II}/G_{IIc})^p` (dimensionless).
+
+        Args:
+            kappa_normal: Normal history (mm).
+            kappa_shear: Shear history (mm).
+
+        Returns:
+            The criterion value; the spring fails where it is ``>= 1``.
+        """
+        g1, g2 = self.mode_energies(kappa_normal, kappa_shear)
+        p = self.criterion.power
+        value = (g1 / self.normal.fracture_energy) ** p + (g2 / self.shear.fracture_energy) ** p
+        return np.asarray(value, dtype=np.float64)
+
+    @classmethod
+    def from_parameters(
+        cls,
+        *,
+        sigma_c: float,
+        tau_c: float,
+        G_Ic: float,
+        G_IIc: float,
+        normal_stiffness: float | None = None,
+        shear_stiffness: float | None = None,
+        E: float | None = None,
+        nu: float | None = None,
+        G: float | None = None,
+        block_height: float | None = None,
+        criterion: MixedModeCriterion = MixedModeCriterion.QUADRATIC,
+        energy_measure: EnergyMeasure = EnergyMeasure.WORK,
+        compression_stiffness: float | None = None,
+        compression_after_failure: bool = True,
+    ) -> Self:
+        """Build the law from material and cohesive parameters (Eqs. 31–32).
+
+        Stiffnesses per area are either given (``normal_stiffness``, ``shear_stiffness``)
+        or derived from the paper's Eq. 32, :math:`k_{r0} = E B r`, :math:`k_{s0} = G B r`
+        with :math:`r = w/h` the width-to-height ratio of a sub-block: per tributary area
+        :math:`A = w B` this is :math:`K_{n0} = E/h` and :math:`K_{s0} = G/h`, with
+        ``block_height`` = :math:`h`. :math:`G` is given, or :math:`E/(2(1+\\nu))`.
+
+        Args:
+            sigma_c: Normal cohesive strength (MPa).
+            tau_c: Shear cohesive strength (MPa).
+            G_Ic: Mode-I fracture energy (N/mm).
+            G_IIc: Mode-II fracture energy (N/mm).
+            normal_stiffness: :math:`K_{n0}` (N/mm³); else ``E/block_height``.
+            shear_stiffness: :math:`K_{s0}` (N/mm³); else ``G/block_height``.
+            E: Young's modulus (MPa).
+            nu: Poisson's ratio (-), used for :math:`G` when ``G`` is not given.
+            G: Shear modulus (MPa).
+            block_height: Sub-block (or element) height :math:`h` normal to the interface
+                (mm).
+            criterion: See :class:`MixedModeLaw`.
+            energy_measure: See :class:`MixedModeLaw`.
+            compression_stiffness: See :class:`MixedModeLaw` (N/mm³).
+            compression_after_failure: See :class:`MixedModeLaw`.
+
+        Returns:
+            The law.
+
+        Raises:
+            ValueError: If a parameter is missing or invalid; the message names it.
+        """
+        owner = "MixedModeLaw.from_parameters"
+        if normal_stiffness is None or shear_stiffness is None:
+            if block_height is None:
+                raise ValueError(
+                    f"{owner}: block_height is required unless both normal_stiffness and "
+                    "shear_stiffness are given"
+                )
+            h = _check_positive_finite(owner, "block_height", block_height)
+        if normal_stiffness is None:
+            if E is None:
+                raise ValueError(f"{owner}: give normal_stiffness, or E and block_height")
+            normal_stiffness = _check_positive_finite(owner, "E", E) / h
+        if shear_stiffness is None:
+            if G is not None and nu is not None:
+                raise ValueError(f"{owner}: give either G or nu, not both")
+            if G is None:
+                if E is None or nu is None:
+                    raise ValueError(
+                        f"{owner}: give shear_stiffness, or G (or E and nu) and block_height"
+                    )
+                e = _check_positive_finite(owner, "E", E)
+                if isinstance(nu, bool) or not (-1.0 < float(nu) <= 0.5):
+                    raise ValueError(f"{owner}: nu must lie in (-1, 0.5], got {nu!r}")
+                G = e / (2.0 * (1.0 + float(nu)))
+            shear_stiffness = _check_positive_finite(owner, "G", G) / h
+        modes = {
+            "normal": ("normal_stiffness", normal_stiffness, "sigma_c", sigma_c, "G_Ic", G_Ic),
+            "shear": ("shear_stiffness", shear_stiffness, "tau_c", tau_c, "G_IIc", G_IIc),
+        }
+        laws: dict[str, BilinearLaw] = {}
+        for mode, (kn, k, sn, s, gn, g) in modes.items():
+            k = _check_positive_finite(owner, kn, k)
+            s = _check_positive_finite(owner, sn, s)
+            g = _check_positive_finite(owner, gn, g)
+            try:
+                laws[mode] = BilinearLaw(stiffness=k, strength=s, fracture_energy=g)
+            except ValueError as err:
+                raise ValueError(f"{owner}: {mode} mode ({kn}, {sn}, {gn}): {err}") from err
+        return cls(
+            normal=laws["normal"],
+            shear=laws["shear"],
+            criterion=criterion,
+            energy_measure=energy_measure,
+            compression_stiffness=compression_stiffness,
+            compression_after_failure=compression_after_failure,
+        )
+
+
+@dataclass
+class CohesiveState:
+    """History of an array of cohesive springs, all arrays of shape ``(n,)``.
+
+    Args:
+        kappa_normal: Largest positive normal opening reached (mm), frozen at failure.
+        kappa_shear: Largest absolute shear opening reached (mm), frozen at failure.
+        failed: Whether the spring has failed (sticky).
+        failure_energy: Energy per area dissipated by each failed spring, fixed when it
+            failed (N/mm); 0 for intact springs and for springs created failed (pre-cracks).
+            ``None`` means zeros.
+
+    Raises:
+        ValueError: If the arrays are not 1-D of one length, or a history is negative or
+            not finite.
+    """
+
+    kappa_normal: FloatArray
+    kappa_shear: FloatArray
+    failed: BoolArray
+    failure_energy: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        self.kappa_normal = np.array(self.kappa_normal, dtype=np.float64)
+        self.kappa_shear = np.array(self.kappa_shear, dtype=np.float64)
+        self.failed = np.array(self.failed, dtype=np.bool_)
+        n = self.kappa_normal.shape
+        if self.failure_energy is None:
+            self.failure_energy = np.zeros(n, dtype=np.float64)
+        else:
+            self.failure_energy = np.array(self.failure_energy, dtype=np.float64)
+        for name in ("kappa_normal", "kappa_shear", "failed", "failure_energy"):
+            a = getattr(self, name)
+            if a.ndim != 1 or a.shape != n:
+                raise ValueError(
+                    f"CohesiveState.{name} must have shape {n} like kappa_normal (1-D), "
+                    f"got {a.shape}"
+                )
+        for name in ("kappa_normal", "kappa_shear", "failure_energy"):
+            a = getattr(self, name)
+            if not np.all(np.isfinite(a)) or np.any(a < 0.0):
+                raise ValueError(f"CohesiveState.{name} must be finite and non-negative")
+
+    @classmethod
+    def intact(cls, n: int) -> Self:
+        """State of ``n`` virgin springs (zero histories, none failed)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"CohesiveState.intact: n must be a non-negative integer, got {n!r}")
+        return cls(
+            kappa_normal=np.zeros(n, dtype=np.float64),
+            kappa_shear=np.zeros(n, dtype=np.float64),
+            failed=np.zeros(n, dtype=np.bool_),
+            failure_energy=np.zeros(n, dtype=np.float64),
+        )
+
+    @property
+    def size(self) -> int:
+        """Number of springs ``n``."""
+        return int(self.kappa_normal.shape[0])
+
+    def copy(self) -> Self:
+        """A deep copy (independent arrays)."""
+        return type(self)(
+            kappa_normal=self.kappa_normal.copy(),
+            kappa_shear=self.kappa_shear.copy(),
+            failed=self.failed.copy(),
+            failure_energy=None if self.failure_energy is None else self.failure_energy.copy(),
+        )
+
+
+class CohesiveResponse(NamedTuple):
+    """Response of an array of cohesive springs, all arrays of shape ``(n,)``.
+
+    Multiply tractions, stiffnesses and energies by the tributary area (mm²) to get N,
+    N/mm and N·mm.
+    """
+
+    normal_traction: FloatArray
+    """Normal traction :math:`t_n` (MPa), positive in tension."""
+    shear_traction: FloatArray
+    """Shear traction :math:`t_s` (MPa), sign of the shear opening."""
+    normal_secant: FloatArray
+    """:math:`t_n/\\delta_n` (N/mm³): secant of the history, or :math:`K_{comp}`."""
+    shear_secant: FloatArray
+    """:math:`t_s/\\delta_s` (N/mm³)."""
+    normal_tangent: FloatArray
+    """:math:`\\partial t_n/\\partial\\delta_n` for the input history (N/mm³)."""
+    shear_tangent: FloatArray
+    """:math:`\\partial t_s/\\partial\\delta_s` for the input history (N/mm³)."""
+    damage: FloatArray
+    """Combined damage :math:`\\max(d_n, d_s)` in [0, 1]; 1 for failed springs."""
+    G_I: FloatArray
+    """Mode-I energy in the law's :class:`EnergyMeasure` (N/mm), trial history."""
+    G_II: FloatArray
+    """Mode-II energy in the law's :class:`EnergyMeasure` (N/mm), trial history."""
+    criterion_value: FloatArray
+    """:math:`(G_I/G_{Ic})^p + (G_{II}/G_{IIc})^p`, frozen at failure."""
+    newly_failed: BoolArray
+    """Springs that failed in this evaluation."""
+    normal_damage: FloatArray
+    """:math:`d_n = 1 - k_{sec,n}/K_{n0}`; 1 for failed springs."""
+    shear_damage: FloatArray
+    """:math:`d_s = 1 - k_{sec,s}/K_{s0}`; 1 for failed springs."""
+
+
+def _as_openings(name: str, value: npt.ArrayLike, n: int) -> FloatArray:
+    a = np.asarray(value, dtype=np.float64)
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},) like the state, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    return a
+
+
+def evaluate_cohesive(
+    law: MixedModeLaw,
+    normal_opening: npt.ArrayLike,
+    shear_opening: npt.ArrayLike,
+    state: CohesiveState,
+) -> tuple[CohesiveResponse, CohesiveState]:
+    """Tractions, stiffnesses and failure of an array of springs for given openings.
+
+    The input ``state`` is the last converged history and is not modified. The returned
+    state is the *trial* state, with the histories updated by these openings and the
+    springs that fail here marked failed; accept it when the step converges.
+
+    Args:
+        law: The mixed-mode law.
+        normal_opening: Normal openings :math:`\\delta_n` (mm), shape ``(n,)``, positive in
+            tension.
+        shear_opening: Shear openings :math:`\\delta_s` (mm), shape ``(n,)``.
+        state: History before these openings.
+
+    Returns:
+        ``(response, trial_state)``.
+
+    Raises:
+        ValueError: If an opening has the wrong shape or is not finite.
+    """
+    n = state.size
+    dn = _as_openings("normal_opening", normal_opening, n)
+    ds = _as_openings("shear_opening", shear_opening, n)
+    lan, las = law.normal, law.shear
+    failed_old = state.failed
+    kn_old, ks_old = state.kappa_normal, state.kappa_shear
+    dn_pos = np.maximum(dn, 0.0)
+    ds_abs = np.abs(ds)
+
+    # History (irreversible; frozen once failed).
+    kn = np.where(failed_old, kn_old, np.maximum(kn_old, dn_pos))
+    ks = np.where(failed_old, ks_old, np.maximum(ks_old, ds_abs))
+
+    # Mixed-mode criterion, Eq. 35 (energies per Eq. 36 choice).
+    g1, g2 = law.mode_energies(kn, ks)
+    p = law.criterion.power
+    crit = np.asarray(
+        (g1 / lan.fracture_energy) ** p + (g2 / las.fracture_energy) ** p, dtype=np.float64
+    )
+    failed = failed_old | (crit >= 1.0) | (kn >= lan.final_opening) | (ks >= las.final_opening)
+    newly_failed = failed & ~failed_old
+
+    # Secants of the intact law, Eqs. 33/34.
+    kn_sec = lan.secant(kn)
+    ks_sec = las.secant(ks)
+    kc = law.effective_compression_stiffness
+    compressed = dn < 0.0
+    k_comp_failed = kc if law.compression_after_failure else 0.0
+    normal_secant = np.where(
+        failed,
+        np.where(compressed, k_comp_failed, 0.0),
+        np.where(compressed, kc, kn_sec),
+    )
+    shear_secant = np.where(failed, 0.0, ks_sec)
+    tn = normal_secant * dn
+    ts = shear_secant * ds
+
+    # Consistent tangent: softening slope when loading on the softening branch.
+    load_n = (
+        ~failed & (dn >= kn_old) & (dn > lan.onset_opening) & (dn < lan.final_opening)
+    )
+    load_s = (
+        ~failed & (ds_abs >= ks_old) & (ds_abs > las.onset_opening) & (ds_abs < las.final_opening)
+    )
+    normal_tangent = np.where(load_n, lan.softening_slope, normal_secant)
+    shear_tangent = np.where(load_s, las.softening_slope, shear_secant)
+
+    # Damage for output.
+    dmg_n = np.where(failed, 1.0, 1.0 - kn_sec / lan.stiffness)
+    dmg_s = np.where(failed, 1.0, 1.0 - ks_sec / las.stiffness)
+    damage = np.maximum(dmg_n, dmg_s)
+
+    # Energy dissipated by springs failing now: the work done on them, i.e. the intact
+    # dissipation plus the released elastic energy (tensile and shear parts).
+    released = lan.dissipated(kn) + 0.5 * kn_sec * dn_pos**2
+    released += las.dissipated(ks) + 0.5 * ks_sec * ds_abs**2
+    old_fe = state.failure_energy if state.failure_energy is not None else np.zeros(n)
+    failure_energy = np.where(newly_failed, released, old_fe)
+
+    response = CohesiveResponse(
+        normal_traction=tn,
+        shear_traction=ts,
+        normal_secant=normal_secant,
+        shear_secant=shear_secant,
+        normal_tangent=normal_tangent,
+        shear_tangent=shear_tangent,
+        damage=damage,
+        G_I=g1,
+        G_II=g2,
+        criterion_value=crit,
+        newly_failed=newly_failed,
+        normal_damage=dmg_n,
+        shear_damage=dmg_s,
+    )
+    trial = CohesiveState(
+        kappa_normal=kn, kappa_shear=ks, failed=failed, failure_energy=failure_energy
+    )
+    return response, trial
+
+
+def dissipated_energy_density(law: MixedModeLaw, state: CohesiveState) -> FloatArray:
+    """Energy per area dissipated by each spring (N/mm); multiply by its area for N·mm.
+
+    Intact springs: :math:`\\sum_{modes} [G(\\kappa) - \\tfrac12 k_{sec}(\\kappa)\\kappa^2]`.
+    Failed springs: :attr:`CohesiveState.failure_energy`, the total work done on the spring
+    up to failure (the elastic energy stored at failure is released and counted as
+    dissipated; this is :math:`\\sum_{modes} G(\\kappa)` when each mode is at its largest
+    opening at failure). Always the work measure, whatever the law's
+    :class:`EnergyMeasure`.
+
+    Args:
+        law: The mixed-mode law.
+        state: History of the springs.
+
+    Returns:
+        Energy per area (N/mm), shape ``(n,)``.
+    """
+    intact = law.normal.dissipated(state.kappa_normal) + law.shear.dissipated(state.kappa_shear)
+    fe = state.failure_energy if state.failure_energy is not None else np.zeros(state.size)
+    return np.asarray(np.where(state.failed, fe, intact), dtype=np.float64)

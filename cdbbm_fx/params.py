@@ -1,0 +1,408 @@
+# SPDX-License-Identifier: MIT
+"""Validated parameter sections: the typed, unit-carrying building blocks of a scene.
+
+Every section is a frozen dataclass whose fields carry their unit, a one-line description
+and their allowed range in the field metadata. Validation runs in ``__post_init__``, so a
+bad value fails when the section is built (from the CLI, a TOML file or the Python API),
+before any mesh or solve. Units follow DESIGN.md §4: mm, N, MPa, ms, g.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import warnings
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+__all__ = [
+    "Bonding",
+    "Cohesive",
+    "Contact",
+    "Effects",
+    "Geometry",
+    "Loading",
+    "Material",
+    "MeshParams",
+    "Output",
+    "ParameterError",
+    "ParameterWarning",
+    "Regions",
+    "SectionBase",
+    "Solver",
+    "Supports",
+    "param",
+    "suggest",
+]
+
+
+class ParameterError(ValueError):
+    """A scene parameter is unknown, of the wrong type, or out of its allowed range."""
+
+
+class ParameterWarning(UserWarning):
+    """A parameter is valid but looks off (for example by a factor 1000 in its units)."""
+
+
+def suggest(name: str, candidates: Iterable[str]) -> str:
+    """Return a ``" (did you mean 'x'?)"`` hint for a misspelled ``name``, or ``""``."""
+    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def param(
+    default: Any,
+    unit: str,
+    doc: str,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    choices: tuple[Any, ...] | None = None,
+    typical: tuple[float, float] | None = None,
+) -> Any:
+    """Declare a section field with its unit, description and allowed range.
+
+    Args:
+        default: Default value (its type is the field's type; lists become tuples).
+        unit: Unit string, e.g. ``"MPa"``; ``"-"`` for dimensionless.
+        doc: One-line description.
+        low: Lower bound, or None.
+        high: Upper bound, or None.
+        low_open: Exclude ``low`` itself.
+        high_open: Exclude ``high`` itself.
+        choices: Allowed values for a string or enumerated field.
+        typical: Range outside which a :class:`ParameterWarning` is issued (units check).
+    """
+    meta = {
+        "unit": unit,
+        "doc": doc,
+        "low": low,
+        "high": high,
+        "low_open": low_open,
+        "high_open": high_open,
+        "choices": choices,
+        "typical": typical,
+    }
+    if isinstance(default, list | tuple):
+        return field(default=tuple(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def _range_text(name: str, m: Mapping[str, Any]) -> str:
+    lo, hi = m["low"], m["high"]
+    parts = []
+    if lo is not None:
+        parts.append(f"{lo:g} {'<' if m['low_open'] else '≤'} ")
+    parts.append(name)
+    if hi is not None:
+        parts.append(f" {'<' if m['high_open'] else '≤'} {hi:g}")
+    return "".join(parts)
+
+
+@dataclass(frozen=True)
+class SectionBase:
+    """Base of all parameter sections: type coercion and range checks in ``__post_init__``."""
+
+    section: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            checked = self._check(f, value)
+            if checked is not value:
+                object.__setattr__(self, f.name, checked)
+
+    def _check(self, f: dataclasses.Field[Any], value: Any) -> Any:
+        key = f"{self.section}.{f.name}"
+        m = f.metadata
+        default = f.default
+        unit = m.get("unit", "-")
+        if isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ParameterError(f"{key} = {value!r} must be true or false")
+            return value
+        if isinstance(default, int | float) and not isinstance(default, bool):
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ParameterError(f"{key} = {value!r} must be a number [{unit}]")
+            if isinstance(default, int) and not isinstance(default, bool):
+                if float(value) != int(value):
+                    raise ParameterError(f"{key} = {value!r} must be a whole number")
+                value = int(value)
+            else:
+                value = float(value)
+            if not math.isfinite(value):
+                raise ParameterError(f"{key} = {value!r} must be finite [{unit}]")
+            lo, hi = m.get("low"), m.get("high")
+            bad_lo = lo is not None and (value < lo or (m["low_open"] and value == lo))
+            bad_hi = hi is not None and (value > hi or (m["high_open"] and value == hi))
+            if bad_lo or bad_hi:
+                raise ParameterError(
+                    f"{key} = {value:g} is out of range: allowed {_range_text(f.name, m)}"
+                    f" [{unit}]"
+                )
+            typical = m.get("typical")
+            if typical is not None and value != 0 and not (typical[0] <= abs(value) <= typical[1]):
+                warnings.warn(
+                    f"{key} = {value:g} {unit} is outside the usual {typical[0]:g}–{typical[1]:g}"
+                    f" {unit}: check the units (mm, N, MPa, ms, g)",
+                    ParameterWarning,
+                    stacklevel=4,
+                )
+            return value
+        if isinstance(default, str):
+            if not isinstance(value, str):
+                raise ParameterError(f"{key} = {value!r} must be a string")
+            choices = m.get("choices")
+            if choices is not None and value not in choices:
+                raise ParameterError(
+                    f"{key} = {value!r} is not allowed: choose one of {', '.join(choices)}"
+                    f"{suggest(value, choices)}"
+                )
+            return value
+        if isinstance(default, tuple):
+            if isinstance(value, str) or not isinstance(value, list | tuple):
+                raise ParameterError(f"{key} = {value!r} must be a list")
+            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
+        return value
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        """Names of the section's fields."""
+        return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def describe(cls) -> dict[str, dict[str, Any]]:
+        """Unit, description, default and range of every field, keyed by dotted name."""
+        out: dict[str, dict[str, Any]] = {}
+        for f in dataclasses.fields(cls):
+            m = f.metadata
+            info: dict[str, Any] = {"default": f.default, "unit": m["unit"], "doc": m["doc"]}
+            if m["choices"]:
+                info["choices"] = list(m["choices"])
+            if m["low"] is not None or m["high"] is not None:
+                info["range"] = _range_text(f.name, m)
+            out[f"{cls.section}.{f.name}"] = info
+        return out
+
+
+@dataclass(frozen=True)
+class Geometry(SectionBase):
+    """Specimen geometry [mm]."""
+
+    section: ClassVar[str] = "geometry"
+    length: float = param(
+        30.0, "mm", "specimen length (cantilever: L; DCB/ENF/MMB: total length 2L)",
+        low=0, low_open=True, typical=(1e-2, 1e4),
+    )
+    height: float = param(
+        1.0, "mm", "cantilever depth h (cantilever only)", low=0, low_open=True,
+        typical=(1e-3, 1e3),
+    )
+    half_height: float = param(
+        1.0, "mm", "arm thickness h, half the specimen height (DCB/ENF/MMB)",
+        low=0, low_open=True, typical=(1e-3, 1e3),
+    )
+    thickness: float = param(
+        1.0, "mm", "out-of-plane thickness B", low=0, low_open=True, typical=(1e-3, 1e4)
+    )
+    a0: float = param(9.0, "mm", "pre-crack length a0", low=0, typical=(1e-3, 1e4))
+    lever_c: float = param(13.1, "mm", "MMB lever length c", low=0, low_open=True)
+
+
+@dataclass(frozen=True)
+class Material(SectionBase):
+    """Linear elastic bulk material."""
+
+    section: ClassVar[str] = "material"
+    E: float = param(3.0e5, "MPa", "Young's modulus", low=0, low_open=True, typical=(1.0, 2.0e6))
+    nu: float = param(0.3, "-", "Poisson's ratio", low=0.0, high=0.5, high_open=True)
+    density: float = param(
+        7.8e-3, "g/mm^3", "mass density (7.8e-3 g/mm^3 = 7800 kg/m^3)", low=0,
+        low_open=True, typical=(1e-5, 1e-1),
+    )
+    plane: str = param("stress", "-", "2D idealisation", choices=("stress", "strain"))
+
+
+@dataclass(frozen=True)
+class MeshParams(SectionBase):
+    """Sub-block (or element) mesh."""
+
+    section: ClassVar[str] = "mesh"
+    type: str = param(
+        "rect", "-",
+        "rect: rectangles; trapezoid: alternately slanted quadrilaterals; triangle: "
+        "rectangles cut by a diagonal; file: a gmsh .msh given by mesh.file",
+        choices=("rect", "trapezoid", "triangle", "file"),
+    )
+    dx: float = param(0.25, "mm", "sub-block width", low=0, low_open=True)
+    dy: float = param(0.125, "mm", "sub-block height", low=0, low_open=True)
+    file: str = param("", "-", "path of a gmsh .msh file (mesh.type = file)")
+    distortion: float = param(
+        0.0, "-", "random perturbation of interior nodes, as a fraction of the cell size",
+        low=0.0, high=0.4,
+    )
+    seed: int = param(0, "-", "random seed of mesh.distortion", low=0)
+
+
+@dataclass(frozen=True)
+class Regions(SectionBase):
+    """Physical-group tags of a user mesh (mesh.type = file); -1 means 'not present'."""
+
+    section: ClassVar[str] = "regions"
+    fixed: int = param(1, "-", "facet tag of the supported (clamped) boundary", low=-1)
+    loaded: int = param(2, "-", "facet tag of the loaded boundary", low=-1)
+    continuum: int = param(-1, "-", "cell tag of the continuum region C (-1: all cells)", low=-1)
+    fracture: int = param(-1, "-", "cell tag of the potential-fracture region D", low=-1)
+
+
+@dataclass(frozen=True)
+class Bonding(SectionBase):
+    """Bonding springs between sub-blocks of the continuum region (paper Sec. 3, module 1)."""
+
+    section: ClassVar[str] = "bonding"
+    layout: str = param(
+        "edge", "-",
+        "edge: one spring per shared edge at its midpoint plus weak vertex springs (default, "
+        "does not lock); vertex: one spring at each shared vertex pair (the paper's layout, "
+        "locks in bending on quadrilaterals)",
+        choices=("edge", "vertex"),
+    )
+    stiffness: float = param(
+        100.0, "-", "normal spring stiffness k_n as a multiple of E·B (paper: 100–200)",
+        low=0, low_open=True,
+    )
+    shear_ratio: float = param(
+        1.0, "-", "r = k_n / k_s, normal over shear stiffness (paper: width/height ratio)",
+        low=0, low_open=True,
+    )
+    vertex_fraction: float = param(
+        1.0e-3, "-", "edge layout: stiffness of the weak vertex springs as a fraction of k_n",
+        low=0.0,
+    )
+
+
+@dataclass(frozen=True)
+class Cohesive(SectionBase):
+    """Cohesive springs of the potential-fracture region (paper Secs. 4–5)."""
+
+    section: ClassVar[str] = "cohesive"
+    sigma_c: float = param(70.0, "MPa", "normal cohesive strength σc", low=0, low_open=True)
+    tau_c: float = param(200.0, "MPa", "shear cohesive strength τc", low=0, low_open=True)
+    G_Ic: float = param(0.26, "N/mm", "mode-I fracture energy", low=0, low_open=True)
+    G_IIc: float = param(1.002, "N/mm", "mode-II fracture energy", low=0, low_open=True)
+    criterion: str = param(
+        "quadratic", "-", "mixed-mode failure criterion (power 2 or 1)",
+        choices=("quadratic", "linear"),
+    )
+
+
+@dataclass(frozen=True)
+class Contact(SectionBase):
+    """DDA contact on boundaries and crack faces (paper Sec. 6, modules 2–3)."""
+
+    section: ClassVar[str] = "contact"
+    stiffness: float = param(1.0, "-", "contact penalty as a multiple of E·B", low=0, low_open=True)
+    friction_angle: float = param(0.0, "deg", "Coulomb friction angle", low=0, high=89)
+
+
+@dataclass(frozen=True)
+class Loading(SectionBase):
+    """Loads and load control."""
+
+    section: ClassVar[str] = "loading"
+    tip_load: float = param(
+        -1.0, "N", "cantilever end load P in y (total over B; negative is downward)"
+    )
+    distribution: str = param(
+        "parabolic", "-",
+        "cantilever end load: parabolic shear traction (Timoshenko) or uniform traction",
+        choices=("parabolic", "uniform"),
+    )
+    ramp_time: float = param(
+        0.0, "ms", "dynamic runs: time over which loads ramp linearly to full value", low=0
+    )
+    gravity: float = param(
+        -9.81e-3, "mm/ms^2", "gravity in y, applied when effects.gravity is on (-9.81e-3)"
+    )
+    point_loads: tuple[Any, ...] = param(
+        (), "N", "extra point loads as a list of [x, y, Fx, Fy] (x, y in mm; F in N)"
+    )
+    rate: float = param(1.0e-3, "mm/ms", "displacement loading rate", low=0, low_open=True)
+    max_delta: float = param(1.5, "mm", "final load-point quantity Δ", low=0, low_open=True)
+
+
+@dataclass(frozen=True)
+class Supports(SectionBase):
+    """Supports as DDA fixed points (penalty springs to the ground)."""
+
+    section: ClassVar[str] = "supports"
+    type: str = param(
+        "clamped", "-",
+        "cantilever root: clamped (all root points fixed) or timoshenko (the exact solution's "
+        "root displacements prescribed)",
+        choices=("clamped", "timoshenko"),
+    )
+    stiffness: float = param(
+        1000.0, "-", "fixed-point penalty stiffness as a multiple of E·B", low=0, low_open=True
+    )
+
+
+@dataclass(frozen=True)
+class Effects(SectionBase):
+    """The physical effects the scene calls for; terms whose effect is off are never built."""
+
+    section: ClassVar[str] = "effects"
+    inertia: bool = param(False, "-", "mass matrix and DDA dynamic time stepping (Eq. 8)")
+    gravity: bool = param(False, "-", "body force ρ·g")
+    cohesive: bool = param(False, "-", "cohesive springs in the potential-fracture region")
+    contact: bool = param(False, "-", "contact on boundaries and crack faces")
+
+
+@dataclass(frozen=True)
+class Solver(SectionBase):
+    """Time stepping and linear algebra."""
+
+    section: ClassVar[str] = "solver"
+    dt: float = param(0.05, "ms", "time step Δt of the DDA implicit step", low=0, low_open=True)
+    t_end: float = param(20.0, "ms", "end time of a dynamic run", low=0, low_open=True)
+    dynamic_ratio: float = param(
+        0.95, "-", "fraction of the velocity carried to the next step (1: fully dynamic; "
+        "< 1: damped, quasi-static DDA)", low=0.0, high=1.0,
+    )
+    lu_package: str = param(
+        "mumps", "-", "PETSc direct solver package",
+        choices=("mumps", "superlu_dist", "petsc"),
+    )
+    petsc_prefix: str = param("cdbbm_", "-", "PETSc options prefix of the linear solver")
+
+
+@dataclass(frozen=True)
+class Output(SectionBase):
+    """What a run writes besides history.csv and summary.json."""
+
+    section: ClassVar[str] = "output"
+    fields: bool = param(False, "-", "write sub-block displacement and stress fields (VTX)")
+    every: int = param(1, "-", "write a history row every N accepted steps", low=1)
+    deflection_points: int = param(
+        121, "-", "cantilever: number of mid-plane points in deflection.csv", low=2
+    )
+
+
+SECTIONS: tuple[type[SectionBase], ...] = (
+    Geometry,
+    Material,
+    MeshParams,
+    Regions,
+    Bonding,
+    Cohesive,
+    Contact,
+    Loading,
+    Supports,
+    Effects,
+    Solver,
+    Output,
+)

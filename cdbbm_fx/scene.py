@@ -1,0 +1,460 @@
+# SPDX-License-Identifier: MIT
+"""Scenes: a validated, method-neutral description of one run.
+
+A :class:`Scene` holds the parameter sections of :mod:`cdbbm_fx.params` for one case
+(built-in name or a scene TOML file) with every value resolved and checked. It knows nothing
+about the CDBBM or the finite-element reference; both build their models from it.
+
+Sources of a scene, later ones overriding earlier ones:
+
+1. the built-in case's defaults (:data:`CASES`);
+2. a scene TOML file (``case = "cantilever"`` picks the defaults, tables set sections);
+3. dotted overrides such as ``material.E=70000`` (``cdbbm run ... --set``).
+
+Scene files are parsed with :mod:`tomllib` only: they cannot run code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .params import (
+    SECTIONS,
+    Bonding,
+    Cohesive,
+    Contact,
+    Effects,
+    Geometry,
+    Loading,
+    Material,
+    MeshParams,
+    Output,
+    ParameterError,
+    Regions,
+    SectionBase,
+    Solver,
+    Supports,
+    suggest,
+)
+
+__all__ = [
+    "CASES",
+    "CaseDefinition",
+    "Scene",
+    "SceneError",
+    "create_scene",
+    "load_scene_file",
+    "parse_overrides",
+]
+
+
+class SceneError(ParameterError):
+    """A scene (case, file or override) is invalid; the message names the field."""
+
+
+_SECTION_BY_NAME: dict[str, type[SectionBase]] = {s.section: s for s in SECTIONS}
+
+
+@dataclass(frozen=True)
+class CaseDefinition:
+    """A built-in case: its defaults and the parameters it accepts.
+
+    Attributes:
+        name: Case name, as given to ``cdbbm run``.
+        title: One-line description.
+        keys: Dotted parameter names the case accepts (``section.*`` for a whole section).
+        defaults: Case values that differ from the section defaults.
+        available: Empty when the case runs; otherwise why it cannot run yet.
+    """
+
+    name: str
+    title: str
+    keys: tuple[str, ...]
+    defaults: Mapping[str, Any] = field(default_factory=dict)
+    available: str = ""
+
+    def accepts(self, key: str) -> bool:
+        """Whether the dotted ``key`` is a parameter of this case."""
+        section = key.split(".", 1)[0]
+        return key in self.keys or f"{section}.*" in self.keys
+
+    def all_keys(self) -> list[str]:
+        """Every dotted parameter name of the case, in section order."""
+        out = []
+        for section in SECTIONS:
+            for name in section.field_names():
+                key = f"{section.section}.{name}"
+                if self.accepts(key):
+                    out.append(key)
+        return out
+
+
+_COMMON = (
+    "material.*",
+    "mesh.*",
+    "regions.*",
+    "bonding.*",
+    "solver.*",
+    "output.*",
+    "effects.inertia",
+    "effects.gravity",
+    "loading.gravity",
+    "loading.ramp_time",
+    "loading.point_loads",
+)
+
+_FRACTURE = (
+    *_COMMON,
+    "geometry.length",
+    "geometry.half_height",
+    "geometry.thickness",
+    "geometry.a0",
+    "cohesive.*",
+    "effects.cohesive",
+    "loading.rate",
+    "loading.max_delta",
+)
+
+_NEEDS_COHESIVE = "needs the cohesive-spring module (issue #3), which has not landed yet"
+
+CASES: dict[str, CaseDefinition] = {
+    "cantilever": CaseDefinition(
+        name="cantilever",
+        title="Cantilever with an end load against Timoshenko's solution (paper Sec. 7.1)",
+        keys=(
+            *_COMMON,
+            "geometry.length",
+            "geometry.height",
+            "geometry.thickness",
+            "loading.tip_load",
+            "loading.distribution",
+            "supports.*",
+        ),
+        defaults={
+            "geometry.length": 30.0,
+            "geometry.height": 1.0,
+            "geometry.thickness": 1.0,
+            "material.E": 3.0e5,
+            "material.nu": 0.3,
+            "mesh.dx": 0.25,
+            "mesh.dy": 0.125,
+        },
+    ),
+    "dcb": CaseDefinition(
+        name="dcb",
+        title="Double cantilever beam, mode I (paper Sec. 7.2)",
+        keys=_FRACTURE,
+        defaults={
+            "geometry.length": 30.0,
+            "geometry.half_height": 1.0,
+            "geometry.thickness": 10.0,
+            "geometry.a0": 9.0,
+            "material.E": 1.26e5,
+            "material.nu": 0.2,
+            "mesh.dx": 0.25,
+            "mesh.dy": 0.1,
+            "cohesive.sigma_c": 70.0,
+            "cohesive.tau_c": 200.0,
+            "cohesive.G_Ic": 0.26,
+            "cohesive.G_IIc": 1.002,
+            "effects.cohesive": True,
+            "loading.rate": 1.0e-3,
+            "loading.max_delta": 1.5,
+        },
+        available=_NEEDS_COHESIVE,
+    ),
+    "enf": CaseDefinition(
+        name="enf",
+        title="End-notched flexure, mode II (paper Sec. 7.3)",
+        keys=(*_FRACTURE, "contact.*", "effects.contact"),
+        defaults={
+            "geometry.length": 30.3,
+            "geometry.half_height": 1.0,
+            "geometry.thickness": 3.0,
+            "geometry.a0": 9.0,
+            "material.E": 7.0e4,
+            "material.nu": 0.25,
+            "mesh.dx": 0.3,
+            "mesh.dy": 0.1,
+            "cohesive.sigma_c": 70.0,
+            "cohesive.tau_c": 180.0,
+            "cohesive.G_Ic": 0.26,
+            "cohesive.G_IIc": 1.002,
+            "effects.cohesive": True,
+            "effects.contact": True,
+            "loading.rate": 1.0e-3,
+            "loading.max_delta": 1.2,
+        },
+        available=_NEEDS_COHESIVE,
+    ),
+    "mmb": CaseDefinition(
+        name="mmb",
+        title="Mixed-mode bending with its lever (paper Sec. 7.4)",
+        keys=(*_FRACTURE, "geometry.lever_c", "contact.*", "effects.contact"),
+        defaults={
+            "geometry.length": 30.0,
+            "geometry.half_height": 1.0,
+            "geometry.thickness": 5.0,
+            "geometry.a0": 9.0,
+            "geometry.lever_c": 13.1,
+            "material.E": 7.0e4,
+            "material.nu": 0.25,
+            "mesh.dx": 0.25,
+            "mesh.dy": 0.1,
+            "cohesive.sigma_c": 7.0,
+            "cohesive.tau_c": 7.0,
+            "cohesive.G_Ic": 1.002,
+            "cohesive.G_IIc": 1.002,
+            "effects.cohesive": True,
+            "effects.contact": True,
+            "loading.rate": 1.0e-3,
+            "loading.max_delta": 1.0,
+        },
+        available=_NEEDS_COHESIVE,
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything one run needs, validated; nothing about the method.
+
+    Build scenes with :func:`create_scene`; constructing one directly validates it too.
+    """
+
+    case: str
+    geometry: Geometry = field(default_factory=Geometry)
+    material: Material = field(default_factory=Material)
+    mesh: MeshParams = field(default_factory=MeshParams)
+    regions: Regions = field(default_factory=Regions)
+    bonding: Bonding = field(default_factory=Bonding)
+    cohesive: Cohesive = field(default_factory=Cohesive)
+    contact: Contact = field(default_factory=Contact)
+    loading: Loading = field(default_factory=Loading)
+    supports: Supports = field(default_factory=Supports)
+    effects: Effects = field(default_factory=Effects)
+    solver: Solver = field(default_factory=Solver)
+    output: Output = field(default_factory=Output)
+    source: str = "built-in"
+    base_dir: str = "."
+
+    def __post_init__(self) -> None:
+        if self.case not in CASES:
+            raise SceneError(f"case = {self.case!r} is unknown{suggest(self.case, CASES)}; "
+                             f"built-in cases: {', '.join(CASES)}")
+        self._check_consistency()
+
+    @property
+    def definition(self) -> CaseDefinition:
+        """The built-in case this scene is based on."""
+        return CASES[self.case]
+
+    def parameters(self) -> dict[str, Any]:
+        """Every resolved parameter of the case, keyed by dotted name."""
+        out: dict[str, Any] = {}
+        for key in self.definition.all_keys():
+            section, name = key.split(".", 1)
+            value = getattr(getattr(self, section), name)
+            out[key] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    def replace(self, overrides: Mapping[str, Any]) -> Scene:
+        """Return a new scene with dotted ``overrides`` applied (validated)."""
+        return _apply(self.case, self._section_values(), overrides, self.source, self.base_dir)
+
+    def mesh_file(self) -> Path:
+        """Absolute path of ``mesh.file`` (relative paths are taken from the scene file)."""
+        path = Path(self.mesh.file)
+        return path if path.is_absolute() else Path(self.base_dir) / path
+
+    def _section_values(self) -> dict[str, dict[str, Any]]:
+        return {
+            s.section: dataclasses.asdict(getattr(self, s.section)) for s in SECTIONS
+        }
+
+    def _check_consistency(self) -> None:
+        g, m = self.geometry, self.mesh
+        if self.case == "cantilever":
+            span, depth = g.length, g.height
+        else:
+            span, depth = g.length, 2.0 * g.half_height
+            if not g.a0 < g.length:
+                raise SceneError(
+                    f"geometry.a0 = {g.a0:g} must be shorter than geometry.length = "
+                    f"{g.length:g} [mm]"
+                )
+        if m.type != "file":
+            if m.dx > span:
+                raise SceneError(f"mesh.dx = {m.dx:g} is larger than the specimen length "
+                                 f"{span:g} [mm]")
+            if m.dy > depth:
+                raise SceneError(f"mesh.dy = {m.dy:g} is larger than the specimen depth "
+                                 f"{depth:g} [mm]")
+        elif not self.mesh.file:
+            raise SceneError("mesh.type = 'file' needs mesh.file = path of a gmsh .msh file")
+        elif not self.mesh_file().is_file():
+            raise SceneError(f"mesh.file = {self.mesh.file!r}: no such file "
+                             f"({self.mesh_file()})")
+        if self.effects.cohesive and self.case == "cantilever":
+            raise SceneError("effects.cohesive is not available for the cantilever case")
+        if self.effects.contact and self.case in ("cantilever", "dcb"):
+            raise SceneError(
+                f"effects.contact is not available for the {self.case} case yet "
+                "(contact on crack faces is issue #4)"
+            )
+
+
+def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
+    """Parse ``KEY=VALUE`` strings; VALUE is read as a TOML value, else kept as a string.
+
+    Example::
+
+        parse_overrides(["material.E=7e4", "bonding.layout=vertex"])
+        # {'material.E': 70000.0, 'bonding.layout': 'vertex'}
+    """
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise SceneError(f"--set {item!r}: expected KEY=VALUE, e.g. material.E=70000")
+        text = text.strip()
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        out[key] = value
+    return out
+
+
+def _split_key(case: CaseDefinition, key: str) -> tuple[str, str]:
+    section, dot, name = key.partition(".")
+    if not dot or section not in _SECTION_BY_NAME:
+        raise SceneError(
+            f"unknown parameter {key!r}{suggest(key, case.all_keys())}; "
+            f"'cdbbm cases' lists the parameters of {case.name}"
+        )
+    if name not in _SECTION_BY_NAME[section].field_names() or not case.accepts(key):
+        raise SceneError(
+            f"unknown parameter {key!r} for case {case.name}{suggest(key, case.all_keys())};"
+            f" 'cdbbm cases' lists its parameters"
+        )
+    return section, name
+
+
+def _apply(
+    case_name: str,
+    base: Mapping[str, Mapping[str, Any]],
+    overrides: Mapping[str, Any],
+    source: str,
+    base_dir: str,
+) -> Scene:
+    case = CASES[case_name]
+    values = {s: dict(v) for s, v in base.items()}
+    for key, value in overrides.items():
+        section, name = _split_key(case, key)
+        values[section][name] = value
+    sections = {}
+    for s in SECTIONS:
+        try:
+            sections[s.section] = s(**values[s.section])
+        except SceneError:
+            raise
+        except ParameterError as err:
+            where = "" if source == "built-in" else f"scene file {source}: "
+            raise SceneError(f"{where}{err}") from err
+    return Scene(case=case_name, source=source, base_dir=base_dir, **sections)
+
+
+def _case_defaults(case_name: str) -> dict[str, dict[str, Any]]:
+    base = {s.section: dataclasses.asdict(s()) for s in SECTIONS}
+    for key, value in CASES[case_name].defaults.items():
+        section, name = key.split(".", 1)
+        base[section][name] = value
+    return base
+
+
+def create_scene(
+    case: str | Path,
+    overrides: Mapping[str, Any] | Sequence[str] | None = None,
+) -> Scene:
+    """Build a validated scene from a built-in case name or a scene TOML file.
+
+    Args:
+        case: Built-in case name (``cdbbm cases``) or the path of a ``.toml`` scene file.
+        overrides: Dotted ``{key: value}`` or ``["key=value", ...]`` applied last.
+
+    Returns:
+        The validated scene.
+
+    Raises:
+        SceneError: Unknown case or parameter, bad value or inconsistent scene; the message
+            names the field and the allowed range.
+    """
+    if overrides is None:
+        over: dict[str, Any] = {}
+    elif isinstance(overrides, Mapping):
+        over = dict(overrides)
+    else:
+        over = parse_overrides(list(overrides))
+    text = str(case)
+    if text.endswith(".toml") or Path(text).suffix == ".toml":
+        case_name, file_over, base_dir = load_scene_file(Path(text))
+        file_over.update(over)
+        return _apply(case_name, _case_defaults(case_name), file_over, text, base_dir)
+    if text not in CASES:
+        raise SceneError(
+            f"unknown case {text!r}{suggest(text, CASES)}: built-in cases are "
+            f"{', '.join(CASES)}, or give a scene file ending in .toml"
+        )
+    return _apply(text, _case_defaults(text), over, "built-in", ".")
+
+
+def load_scene_file(path: Path) -> tuple[str, dict[str, Any], str]:
+    """Read a scene TOML file.
+
+    The file names its base case and sets parameters by section::
+
+        case = "cantilever"
+        [material]
+        E = 70000.0
+        [mesh]
+        type = "file"
+        file = "beam.msh"   # relative to this file
+
+    Returns:
+        ``(case name, dotted overrides, folder of the file)``.
+
+    Raises:
+        SceneError: Missing file, TOML syntax error (with line and column), missing or
+            unknown case, or a table/key that is not a parameter.
+    """
+    if not path.is_file():
+        raise SceneError(f"scene file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(f"scene file {path}: TOML syntax error: {err}") from err
+    case_name = data.pop("case", None)
+    if not isinstance(case_name, str):
+        raise SceneError(f"scene file {path}: needs a top-level case = \"<name>\" "
+                         f"(one of {', '.join(CASES)})")
+    if case_name not in CASES:
+        raise SceneError(f"scene file {path}: case = {case_name!r} is unknown"
+                         f"{suggest(case_name, CASES)}")
+    data.pop("name", None)
+    over: dict[str, Any] = {}
+    for section, table in data.items():
+        if not isinstance(table, dict):
+            raise SceneError(
+                f"scene file {path}: top-level key {section!r} is not a parameter table"
+                f"{suggest(section, _SECTION_BY_NAME)}"
+            )
+        for name, value in table.items():
+            over[f"{section}.{name}"] = value
+    return case_name, over, str(path.resolve().parent)
