@@ -7,5 +7,10 @@ springs (potential-fracture region). Scenes (:mod:`cdbbm_fx.scene`) describe run
 independently of the method; :mod:`cdbbm_fx.model` builds the CDBBM system from one.
 """
 
+try:  # the PyPI wheel must be imported before petsc4py/dolfinx (it orders MPI first)
+    import dolfinx_solver as _dolfinx_solver  # noqa: F401
+except ModuleNotFoundError:  # conda-forge, Docker and Debian installs have no such module
+    pass
+
 __version__ = "0.1.0"
 __all__ = ["__version__"]

@@ -77,7 +77,10 @@ Failure is sticky. A failed spring carries no shear traction and no tensile trac
 carries the compressive normal traction :math:`K_{comp}\,\delta_n` (a contact-like
 penalty) if ``compression_after_failure`` is true (the FE reference) and nothing if it is
 false (the CDBBM hands compression over to its contact module). The histories of a failed
-spring are frozen at the values they had when it failed.
+spring are frozen at the values they had when it failed. (With the work measure the
+criterion is flat at :math:`\delta_f` in pure mode, so a spring within about
+:math:`\sqrt{\varepsilon}\,\delta_f` of :math:`\delta_f` fails by rounding; the energy
+not absorbed is of order :math:`\varepsilon\,G_c`.)
 
 The energy dissipated per area by an intact spring is
 :math:`\sum_{modes} \big[G(\kappa) - \tfrac12 k_{sec}(\kappa)\kappa^2\big]` (the area
@@ -444,17 +447,21 @@ class MixedModeLaw:
             ValueError: If a parameter is missing or invalid; the message names it.
         """
         owner = "MixedModeLaw.from_parameters"
-        if normal_stiffness is None or shear_stiffness is None:
+
+        def per_height(modulus_name: str, modulus: float) -> float:
+            # Eq. 32 per tributary area: k0/(w B) = modulus·r/w = modulus/h.
             if block_height is None:
                 raise ValueError(
-                    f"{owner}: block_height is required unless both normal_stiffness and "
-                    "shear_stiffness are given"
+                    f"{owner}: block_height is required to derive a stiffness from "
+                    f"{modulus_name}, unless normal_stiffness and shear_stiffness are given"
                 )
             h = _check_positive_finite(owner, "block_height", block_height)
+            return _check_positive_finite(owner, modulus_name, modulus) / h
+
         if normal_stiffness is None:
             if E is None:
                 raise ValueError(f"{owner}: give normal_stiffness, or E and block_height")
-            normal_stiffness = _check_positive_finite(owner, "E", E) / h
+            normal_stiffness = per_height("E", E)
         if shear_stiffness is None:
             if G is not None and nu is not None:
                 raise ValueError(f"{owner}: give either G or nu, not both")
@@ -467,7 +474,7 @@ class MixedModeLaw:
                 if isinstance(nu, bool) or not (-1.0 < float(nu) <= 0.5):
                     raise ValueError(f"{owner}: nu must lie in (-1, 0.5], got {nu!r}")
                 G = e / (2.0 * (1.0 + float(nu)))
-            shear_stiffness = _check_positive_finite(owner, "G", G) / h
+            shear_stiffness = per_height("G", G)
         modes = {
             "normal": ("normal_stiffness", normal_stiffness, "sigma_c", sigma_c, "G_Ic", G_Ic),
             "shear": ("shear_stiffness", shear_stiffness, "tau_c", tau_c, "G_IIc", G_IIc),

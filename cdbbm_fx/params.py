@@ -234,9 +234,9 @@ class MeshParams(SectionBase):
     section: ClassVar[str] = "mesh"
     type: str = param(
         "rect", "-",
-        "rect: rectangles; trapezoid: alternately slanted quadrilaterals; triangle: "
+        "rect: rectangles; skew: parallelograms slanted alternately row by row (herringbone); triangle: "
         "rectangles cut by a diagonal; file: a gmsh .msh given by mesh.file",
-        choices=("rect", "trapezoid", "triangle", "file"),
+        choices=("rect", "skew", "triangle", "file"),
     )
     dx: float = param(0.25, "mm", "sub-block width", low=0, low_open=True)
     dy: float = param(0.125, "mm", "sub-block height", low=0, low_open=True)
@@ -272,15 +272,17 @@ class Bonding(SectionBase):
         choices=("edge", "vertex"),
     )
     stiffness: float = param(
-        100.0, "-", "normal spring stiffness k_n as a multiple of E·B (paper: 100–200)",
+        1000.0, "-", "normal spring stiffness k_n as a multiple of E·B (paper: 100–200; "
+        "1000 by default, see docs/bonding_layout.md)",
         low=0, low_open=True,
     )
     shear_ratio: float = param(
         1.0, "-", "r = k_n / k_s, normal over shear stiffness (paper: width/height ratio)",
         low=0, low_open=True,
     )
-    vertex_fraction: float = param(
-        1.0e-3, "-", "edge layout: stiffness of the weak vertex springs as a fraction of k_n",
+    vertex_stiffness: float = param(
+        1.0e-3, "-", "edge layout: stiffness of the weak vertex springs as a multiple of E·B "
+        "(absolute, so that it does not grow with bonding.stiffness)",
         low=0.0,
     )
 

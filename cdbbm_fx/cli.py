@@ -1,0 +1,188 @@
+# SPDX-License-Identifier: MIT
+"""The ``cdbbm`` command line (DESIGN.md §4).
+
+::
+
+    cdbbm cases [--json]
+    cdbbm run CASE|SCENE.toml [--method cdbbm|fem] [--set KEY=VALUE]... [--out DIR]
+    cdbbm verify [CASE...] [--quick] [--out DIR]
+    cdbbm --version
+
+Bad input exits with status 2 and a one-line message naming the parameter, before any
+mesh is built.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import __version__
+from .params import SECTIONS, ParameterError, ParameterWarning
+from .scene import CASES, create_scene
+
+__all__ = ["main"]
+
+
+def _cases_table(as_json: bool) -> str:
+    catalogue = {}
+    described = {}
+    for section in SECTIONS:
+        described.update(section.describe())
+    for name, case in CASES.items():
+        params = {}
+        defaults = create_scene(name).parameters() if not case.available else None
+        for key in case.all_keys():
+            info = dict(described[key])
+            if defaults is not None:
+                info["default"] = defaults[key]
+            elif key in case.defaults:
+                info["default"] = case.defaults[key]
+            params[key] = info
+        catalogue[name] = {
+            "title": case.title,
+            "runnable": not case.available,
+            "note": case.available,
+            "parameters": params,
+        }
+    if as_json:
+        return json.dumps(catalogue, indent=2, default=list)
+    lines = []
+    for name, entry in catalogue.items():
+        state = "" if entry["runnable"] else f"  [not runnable yet: {entry['note']}]"
+        lines.append(f"{name}: {entry['title']}{state}")
+        for key, info in entry["parameters"].items():
+            extra = ""
+            if "choices" in info:
+                extra = f"  {{{'|'.join(info['choices'])}}}"
+            elif "range" in info:
+                extra = f"  ({info['range']})"
+            default = info["default"]
+            default_text = f"{default!r}" if isinstance(default, str) else f"{default}"
+            lines.append(
+                f"  {key:<28} = {default_text:<12} [{info['unit']}]  {info['doc']}{extra}"
+            )
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _parser() -> argparse.ArgumentParser:
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    p = argparse.ArgumentParser(
+        prog="cdbbm",
+        description="Continuum-Discontinuum Bonded-Block Model on dolfinx",
+        formatter_class=fmt,
+    )
+    p.add_argument("--version", action="store_true", help="print package, dolfinx, PETSc "
+                   "and MPI versions")
+    sub = p.add_subparsers(dest="command")
+    c = sub.add_parser("cases", help="list cases and their parameters", formatter_class=fmt)
+    c.add_argument("--json", action="store_true", help="machine-readable output")
+    r = sub.add_parser("run", help="run one case or scene file", formatter_class=fmt)
+    r.add_argument("case", help="built-in case name or scene .toml file")
+    r.add_argument("--method", choices=("cdbbm", "fem"), default="cdbbm")
+    r.add_argument("--set", dest="overrides", action="append", default=[],
+                   metavar="KEY=VALUE", help="override a parameter (repeatable)")
+    r.add_argument("--out", type=Path, default=None,
+                   help="output folder (default: out/<case>)")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    v = sub.add_parser("verify", help="verification report", formatter_class=fmt)
+    v.add_argument("cases", nargs="*", help="cases to verify (default: all runnable)")
+    v.add_argument("--quick", action="store_true", help="coarse profile (CI, first use)")
+    v.add_argument("--out", type=Path, default=Path("report"), help="report folder")
+    return p
+
+
+def _print_versions() -> None:
+    from ._compat import versions
+
+    for name, value in versions().items():
+        print(f"{name}: {value}")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from mpi4py import MPI
+
+    scene = create_scene(args.case, args.overrides)  # validates before any mesh is built
+    if args.method == "fem":
+        print("cdbbm: error: --method fem needs the reference FE model (issue #5), which "
+              "has not landed yet", file=sys.stderr)
+        return 2
+    from .model import CDBBMModel
+
+    out = args.out if args.out is not None else Path("out") / Path(str(args.case)).stem
+    comm = MPI.COMM_WORLD
+    model = CDBBMModel(scene, comm)
+    result = model.run(out, progress=not args.quiet)
+    if comm.rank == 0:
+        s = result.summary
+        print(f"{s['case']} ({s['method']}, {s['sub_blocks']} sub-blocks, {comm.size} rank(s)):"
+              f" status {s['status']}, {s['steps']} step(s), {s['wall_time_s']:.2f} s")
+        print("  active terms: " + ", ".join(s["terms"]))
+        if "tip_deflection" in s:
+            line = f"  tip deflection {s['tip_deflection']:.8g} mm"
+            ref = s.get("reference")
+            if ref:
+                line += (f"; Timoshenko {ref['tip_deflection']:.8g} mm, error "
+                         f"{100 * ref['relative_error']:+.3f} %")
+            print(line)
+        times = ", ".join(f"{k} {v:.3f}" for k, v in s["timings_s"].items())
+        print(f"  time [s]: {times}")
+        print(f"  wrote {out}/history.csv, summary.json"
+              + (", deflection.csv" if result.deflection is not None else ""))
+    return 0 if result.summary["status"] == "completed" else 1
+
+
+def _run_collectively(args: argparse.Namespace) -> int:
+    """Run; under MPI an error on one rank aborts all ranks instead of hanging them."""
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    try:
+        return _run(args)
+    except ParameterError:
+        raise
+    except Exception as err:
+        if comm.size == 1:
+            raise
+        print(f"cdbbm: error on rank {comm.rank}: {type(err).__name__}: {err}", file=sys.stderr,
+              flush=True)
+        comm.Abort(1)
+        return 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``cdbbm`` console script; returns the exit status."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.version:
+        _print_versions()
+        return 0
+    if args.command is None:
+        parser.print_help()
+        return 2
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", ParameterWarning)
+        warnings.formatwarning = lambda m, c, f, n, line=None: f"cdbbm: warning: {m}\n"
+        try:
+            if args.command == "cases":
+                print(_cases_table(args.json))
+                return 0
+            if args.command == "run":
+                return _run_collectively(args)
+            if args.command == "verify":
+                from verification.report import run_verification
+
+                return run_verification(args.cases, quick=args.quick, out=args.out)
+        except ParameterError as err:
+            print(f"cdbbm: error: {err}", file=sys.stderr)
+            return 2
+    return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,127 @@
+# SPDX-License-Identifier: MIT
+"""The sub-block function space and the shared data every term is built from.
+
+The six DDA unknowns of every sub-block live in the blocked dolfinx space
+``("DG", 0, (6,))``: one DOF block per cell, ghosted across ranks by dolfinx, so DOF
+numbering, PETSc layout and output come from dolfinx (DESIGN.md §2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ._compat import import_dolfinx
+from .kinematics import NUM_UNKNOWNS
+from .meshing import MeshData
+from .scene import Scene
+from .topology import SubBlockTopology, create_subblock_topology
+
+__all__ = ["SubBlockContext", "create_context", "elasticity_matrix"]
+
+
+def elasticity_matrix(E: float, nu: float, plane: str) -> npt.NDArray[np.float64]:
+    """Plane stress or plane strain matrix D [MPa] acting on (εx, εy, γxy).
+
+    Args:
+        E: Young's modulus [MPa].
+        nu: Poisson's ratio.
+        plane: ``"stress"`` or ``"strain"``.
+    """
+    if plane == "stress":
+        c = E / (1.0 - nu**2)
+        return c * np.array([[1.0, nu, 0.0], [nu, 1.0, 0.0], [0.0, 0.0, 0.5 * (1.0 - nu)]])
+    if plane == "strain":
+        c = E / ((1.0 + nu) * (1.0 - 2.0 * nu))
+        return c * np.array(
+            [[1.0 - nu, nu, 0.0], [nu, 1.0 - nu, 0.0], [0.0, 0.0, 0.5 * (1.0 - 2.0 * nu)]]
+        )
+    raise ValueError(f"material.plane = {plane!r}: choose stress or strain")
+
+
+@dataclass
+class SubBlockContext:
+    """Everything the terms share.
+
+    Attributes:
+        scene: The scene.
+        mesh_data: Mesh and region tags.
+        topology: Sub-block topology arrays.
+        V: The ``("DG", 0, (6,))`` space of sub-block unknowns.
+        cell_blocks: DOF block of every local cell (int32).
+        x0: Barycentres as a ``("DG", 0, (2,))`` function (for UFL terms) [mm].
+        D: Elasticity matrix [MPa].
+        thickness: Out-of-plane thickness B [mm].
+    """
+
+    scene: Scene
+    mesh_data: MeshData
+    topology: SubBlockTopology
+    V: Any
+    cell_blocks: npt.NDArray[np.int32]
+    x0: Any
+    D: npt.NDArray[np.float64]
+    thickness: float
+
+    @property
+    def msh(self) -> Any:
+        """The dolfinx mesh."""
+        return self.mesh_data.msh
+
+    @property
+    def comm(self) -> Any:
+        """The mesh communicator."""
+        return self.mesh_data.msh.comm
+
+    @property
+    def num_local_dofs(self) -> int:
+        """Local DOFs including ghosts (scalar count)."""
+        im = self.V.dofmap.index_map
+        return (im.size_local + im.num_ghosts) * NUM_UNKNOWNS
+
+    def cell_unknowns(self, local_array: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Unknowns ``(num_local_cells, 6)`` of every local cell from a local DOF array."""
+        blocks = local_array.reshape(-1, NUM_UNKNOWNS)
+        return blocks[self.cell_blocks]
+
+    def affine_displacement(self, a: Any) -> Any:
+        """UFL displacement T(x)·a of Eq. 1 for a sub-block field ``a``."""
+        import ufl
+
+        x = ufl.SpatialCoordinate(self.msh)
+        dx, dy = x[0] - self.x0[0], x[1] - self.x0[1]
+        return ufl.as_vector(
+            [
+                a[0] - dy * a[2] + dx * a[3] + 0.5 * dy * a[5],
+                a[1] + dx * a[2] + dy * a[4] + 0.5 * dx * a[5],
+            ]
+        )
+
+
+def create_context(scene: Scene, mesh_data: MeshData) -> SubBlockContext:
+    """Create the function space, topology and barycentre field for ``scene``."""
+    import_dolfinx()
+    from dolfinx import fem
+
+    msh = mesh_data.msh
+    topology = create_subblock_topology(msh, mesh_data.facet_tags, mesh_data.cell_tags)
+    V = fem.functionspace(msh, ("DG", 0, (NUM_UNKNOWNS,)))
+    cell_blocks = np.asarray(V.dofmap.list)[: topology.num_local, 0].astype(np.int32)
+    X0 = fem.functionspace(msh, ("DG", 0, (2,)))
+    x0 = fem.Function(X0, name="barycentre")
+    x0_blocks = np.asarray(X0.dofmap.list)[: topology.num_local, 0]
+    x0.x.array.reshape(-1, 2)[x0_blocks] = topology.centroids
+    m = scene.material
+    return SubBlockContext(
+        scene=scene,
+        mesh_data=mesh_data,
+        topology=topology,
+        V=V,
+        cell_blocks=cell_blocks,
+        x0=x0,
+        D=elasticity_matrix(m.E, m.nu, m.plane),
+        thickness=scene.geometry.thickness,
+    )

@@ -1,0 +1,157 @@
+# SPDX-License-Identifier: MIT
+"""Vectorised point springs between sub-blocks, or from a sub-block to the ground.
+
+A spring joins the material point ``x`` of sub-block i to the same point of sub-block j
+(or to a prescribed position, for DDA fixed points). Its relative displacement is
+``d = T_i(x) a_i − T_j(x) a_j − g`` (paper Eqs. 9–11 with the gap ``d_n`` of the reference
+configuration equal to zero), split along the spring's unit normal n and tangent t. With
+normal and shear stiffnesses k_n, k_s the energy is ``½ k_n (n·d)² + ½ k_s (t·d)²``
+(Eq. 12 with separate stiffnesses), whose derivatives (Eqs. 13–15) give
+
+    K_ii = G_iᵀ D G_i,  K_ij = −G_iᵀ D G_j,  K_jj = G_jᵀ D G_j,  D = k_n nnᵀ + k_s ttᵀ.
+
+Everything here works on whole spring arrays; there is no Python loop per spring.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from .kinematics import NUM_UNKNOWNS, displacement_modes
+
+__all__ = [
+    "GROUND",
+    "SpringSet",
+    "compute_spring_displacements",
+    "compute_spring_energy",
+    "compute_spring_forces",
+    "create_spring_matrix_entries",
+]
+
+GROUND = -1
+
+
+class SpringSet(NamedTuple):
+    """Point springs, shape ``(n,)`` unless stated.
+
+    Attributes:
+        cells: ``(n, 2)`` local cells joined; ``cells[:, 1] == GROUND`` ties to the ground.
+        points: Spring positions ``(n, 2)`` [mm].
+        normals: Unit normals ``(n, 2)`` (the tangent is the normal turned by +90°).
+        k_normal: Normal stiffness [N/mm].
+        k_shear: Shear (tangential) stiffness [N/mm].
+    """
+
+    cells: npt.NDArray[np.int32]
+    points: npt.NDArray[np.float64]
+    normals: npt.NDArray[np.float64]
+    k_normal: npt.NDArray[np.float64]
+    k_shear: npt.NDArray[np.float64]
+
+    @property
+    def size(self) -> int:
+        """Number of springs."""
+        return int(self.cells.shape[0])
+
+
+def _operators(
+    springs: SpringSet, centroids: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """T_i, T_j (zero for ground springs) and the 2×2 stiffness D of every spring."""
+    ci, cj = springs.cells[:, 0], springs.cells[:, 1]
+    Ti = displacement_modes(springs.points, centroids[ci])
+    ground = cj == GROUND
+    Tj = displacement_modes(springs.points, centroids[np.where(ground, ci, cj)])
+    Tj[ground] = 0.0
+    n = springs.normals
+    t = np.column_stack([-n[:, 1], n[:, 0]])
+    D = (springs.k_normal[:, None, None] * np.einsum("ni,nj->nij", n, n)
+         + springs.k_shear[:, None, None] * np.einsum("ni,nj->nij", t, t))
+    return Ti, Tj, D
+
+
+def create_spring_matrix_entries(
+    springs: SpringSet,
+    centroids: npt.NDArray[np.float64],
+    cell_blocks: npt.NDArray[np.int32],
+) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
+    """COO entries (local scalar DOF rows, columns, values) of the spring stiffness.
+
+    Args:
+        springs: The springs.
+        centroids: Barycentres of all local cells ``(num_local, 2)`` [mm].
+        cell_blocks: DOF block of every local cell (from the dolfinx dofmap).
+
+    Returns:
+        ``rows, cols, values``; duplicates are to be summed.
+    """
+    Ti, Tj, D = _operators(springs, centroids)
+    G = np.concatenate([Ti, -Tj], axis=2)  # (n, 2, 12): d = G [a_i; a_j]
+    Ke = np.einsum("nki,nkl,nlj->nij", G, D, G)  # (n, 12, 12)
+    ci, cj = springs.cells[:, 0], springs.cells[:, 1]
+    ground = cj == GROUND
+    bi = cell_blocks[ci]
+    bj = cell_blocks[np.where(ground, ci, cj)]
+    local = np.arange(NUM_UNKNOWNS, dtype=np.int32)
+    dofs = np.concatenate(
+        [bi[:, None] * NUM_UNKNOWNS + local, bj[:, None] * NUM_UNKNOWNS + local], axis=1
+    )
+    rows = np.broadcast_to(dofs[:, :, None], Ke.shape)
+    cols = np.broadcast_to(dofs[:, None, :], Ke.shape)
+    keep = np.ones((springs.size, 2 * NUM_UNKNOWNS), dtype=bool)
+    keep[ground, NUM_UNKNOWNS:] = False
+    mask = keep[:, :, None] & keep[:, None, :]
+    return rows[mask].astype(np.int32), cols[mask].astype(np.int32), Ke[mask]
+
+
+def compute_spring_displacements(
+    springs: SpringSet,
+    centroids: npt.NDArray[np.float64],
+    unknowns: npt.NDArray[np.float64],
+    targets: npt.NDArray[np.float64] | None = None,
+) -> npt.NDArray[np.float64]:
+    """Relative displacements d ``(n, 2)`` [mm] of the springs.
+
+    Args:
+        springs: The springs.
+        centroids: Barycentres of all local cells [mm].
+        unknowns: Sub-block unknowns of all local cells ``(num_local, 6)``.
+        targets: Prescribed ground positions' displacements g ``(n, 2)`` [mm], or None.
+    """
+    Ti, Tj, _ = _operators(springs, centroids)
+    ci, cj = springs.cells[:, 0], springs.cells[:, 1]
+    aj = unknowns[np.where(cj == GROUND, ci, cj)]
+    d = np.einsum("nij,nj->ni", Ti, unknowns[ci]) - np.einsum("nij,nj->ni", Tj, aj)
+    if targets is not None:
+        d = d - targets
+    return d
+
+
+def compute_spring_forces(
+    springs: SpringSet,
+    centroids: npt.NDArray[np.float64],
+    cell_blocks: npt.NDArray[np.int32],
+    targets: npt.NDArray[np.float64],
+    num_dofs: int,
+) -> npt.NDArray[np.float64]:
+    """Right-hand side [N] of ground springs pulled to ``targets`` (prescribed displacements).
+
+    Returns ``f`` with ``f_i = T_iᵀ D g`` on the local DOFs (length ``num_dofs``).
+    """
+    Ti, _, D = _operators(springs, centroids)
+    fe = np.einsum("nki,nkl,nl->ni", Ti, D, targets)
+    f = np.zeros(num_dofs)
+    dofs = cell_blocks[springs.cells[:, 0]][:, None] * NUM_UNKNOWNS + np.arange(NUM_UNKNOWNS)
+    np.add.at(f, dofs.ravel(), fe.ravel())
+    return f
+
+
+def compute_spring_energy(springs: SpringSet, d: npt.NDArray[np.float64]) -> float:
+    """Strain energy ``Σ ½ k_n (n·d)² + ½ k_s (t·d)²`` [N·mm] of springs with displacements d."""
+    n = springs.normals
+    dn = np.einsum("ni,ni->n", n, d)
+    ds = -n[:, 1] * d[:, 0] + n[:, 0] * d[:, 1]
+    return float(0.5 * np.sum(springs.k_normal * dn**2 + springs.k_shear * ds**2))

@@ -1,0 +1,234 @@
+# SPDX-License-Identifier: MIT
+"""Assemble the sub-block system (Eq. 3) from its terms and solve it with PETSc.
+
+The matrix layout comes from dolfinx: the sparsity pattern of the bulk UFL forms (one 6×6
+block per sub-block) is extended with the sub-block pairs the spring terms couple
+(``SparsityPattern.insert``) before the PETSc matrix is created. Vectors are dolfinx
+ghosted PETSc vectors.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .context import SubBlockContext
+from .terms.base import Operator, TermBase, UFLTermBase
+
+__all__ = ["LinearSolver", "SubBlockSystem", "TermTimer"]
+
+
+class TermTimer:
+    """Wall time spent per term and per phase [s] (summed over calls on this rank)."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = defaultdict(float)
+
+    def add(self, key: str, seconds: float) -> None:
+        """Add ``seconds`` to ``key``."""
+        self.seconds[key] += seconds
+
+    def max_over_ranks(self, comm: Any) -> dict[str, float]:
+        """The per-key maximum over ranks (the figure that bounds wall time)."""
+        keys = sorted(set().union(*comm.allgather(set(self.seconds))))
+        from mpi4py import MPI
+
+        return {k: comm.allreduce(self.seconds.get(k, 0.0), op=MPI.MAX) for k in keys}
+
+
+class SubBlockSystem:
+    """Matrices and vectors of the terms of one model.
+
+    Args:
+        ctx: The context.
+        terms: The active terms (only those the scene calls for).
+        timer: Where assembly times go.
+    """
+
+    def __init__(self, ctx: SubBlockContext, terms: Sequence[TermBase], timer: TermTimer) -> None:
+        self.ctx = ctx
+        self.terms = list(terms)
+        self.timer = timer
+        self._pattern_forms = [
+            t.bilinear_form for t in self.terms if isinstance(t, UFLTermBase) and t.bilinear_form
+        ]
+        if not self._pattern_forms:
+            raise ValueError("the sub-block system needs at least one bulk (UFL) term")
+        self.has_mass = any(t.operator is Operator.MASS for t in self.terms)
+
+    def create_matrix(self) -> Any:
+        """A PETSc matrix with room for every term's couplings."""
+        from dolfinx import cpp as _cpp
+        from dolfinx import fem
+
+        t0 = time.perf_counter()
+        pattern = fem.create_sparsity_pattern(self._pattern_forms[0])
+        pairs = [t.coupled_cells() for t in self.terms]
+        pairs_all = np.concatenate([p for p in pairs if p.size] or [np.zeros((0, 2), np.int32)])
+        if pairs_all.size:
+            blocks = self.ctx.cell_blocks[pairs_all]
+            blocks = np.unique(np.sort(blocks, axis=1), axis=0).astype(np.int32)
+            for bi, bj in blocks:  # one-off set-up; assembly itself is vectorised
+                pattern.insert(np.array([bi, bj], np.int32), np.array([bi, bj], np.int32))
+        pattern.finalize()
+        A = _cpp.la.petsc.create_matrix(self.ctx.comm, pattern)
+        A.setOption(A.Option.NEW_NONZERO_ALLOCATION_ERR, True)
+        self.timer.add("setup:matrix", time.perf_counter() - t0)
+        return A
+
+    def assemble(self, A: Any, operator: Operator) -> Any:
+        """Zero ``A`` and assemble every term of ``operator`` into it."""
+        A.zeroEntries()
+        for term in self.terms:
+            if term.operator is operator:
+                t0 = time.perf_counter()
+                term.add_matrix(A)
+                self.timer.add(f"assemble:{term.name}", time.perf_counter() - t0)
+        A.assemble()
+        return A
+
+    def create_vector(self) -> Any:
+        """A ghosted PETSc vector in the layout of the sub-block space."""
+        from dolfinx.fem import petsc as fem_petsc
+
+        return fem_petsc.create_vector(self.ctx.V)
+
+    def assemble_rhs(self, b: Any, t: float) -> Any:
+        """Assemble the external right-hand side f(t) [N] into the ghosted vector ``b``."""
+        from petsc4py import PETSc
+
+        local = np.zeros(self.ctx.num_local_dofs)
+        for term in self.terms:
+            t0 = time.perf_counter()
+            contribution = term.rhs(t)
+            if contribution is not None:
+                local += contribution
+                self.timer.add(f"rhs:{term.name}", time.perf_counter() - t0)
+        with b.localForm() as loc:
+            loc.array[:] = local
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return b
+
+
+class ExtendedResidual:
+    """Residual ``b − A x`` of the owned rows, summed in extended precision.
+
+    Penalty springs (k ≈ 10³ E·B) make the sub-block system ill-conditioned (κ ≈ 1e9–1e11,
+    measured), so a plain LU solution carries relative errors of ~1e-7 that differ between
+    serial and parallel runs (different orderings). Refining with residuals computed in
+    ``numpy.longdouble`` (80-bit on x86-64) drives the solution to its correctly rounded
+    value (classic mixed-precision iterative refinement; Higham, *Accuracy and Stability of
+    Numerical Algorithms*, ch. 12), so serial and ``mpirun -n N`` agree to ~1e-11.
+
+    Args:
+        A: Assembled PETSc matrix (MPIAIJ or SeqAIJ).
+        V: The dolfinx function space of its rows and columns.
+    """
+
+    def __init__(self, A: Any, V: Any) -> None:
+        import scipy.sparse as sp
+
+        indptr, cols, vals = A.getValuesCSR()
+        im, bs = V.dofmap.index_map, V.dofmap.index_map_bs
+        n_blocks = im.size_local + im.num_ghosts
+        local_globals = im.local_to_global(np.arange(n_blocks, dtype=np.int32))
+        scalar_globals = (local_globals[:, None] * bs + np.arange(bs)).ravel()
+        order = np.argsort(scalar_globals)
+        pos = np.searchsorted(scalar_globals[order], cols)
+        pos = np.minimum(pos, order.size - 1)
+        if not np.array_equal(scalar_globals[order][pos], cols):
+            raise RuntimeError("matrix couples DOFs that are not local to this rank")
+        self.num_owned = im.size_local * bs
+        self.matrix = sp.csr_matrix(
+            (vals.astype(np.longdouble), order[pos], indptr),
+            shape=(self.num_owned, n_blocks * bs),
+        )
+
+    def compute(self, b_owned: Any, x_local: Any) -> Any:
+        """``b − A x`` on the owned rows, rounded to float64."""
+        r = b_owned.astype(np.longdouble) - self.matrix @ x_local.astype(np.longdouble)
+        return r.astype(np.float64)
+
+
+class LinearSolver:
+    """A PETSc KSP with an options prefix; direct LU by default (factorization reused).
+
+    Each solve is polished by mixed-precision iterative refinement (:class:`ExtendedResidual`)
+    with the same factorization. The options database can change the solver, e.g.
+    ``-cdbbm_ksp_type cg -cdbbm_pc_type gamg``.
+
+    Args:
+        comm: Communicator.
+        A: The assembled operator.
+        V: The function space of A (for the refinement residual).
+        prefix: PETSc options prefix.
+        lu_package: ``mumps``, ``superlu_dist`` or ``petsc``.
+        refinement_sweeps: Maximum refinement sweeps per solve (0 disables).
+    """
+
+    def __init__(
+        self,
+        comm: Any,
+        A: Any,
+        V: Any,
+        *,
+        prefix: str,
+        lu_package: str,
+        refinement_sweeps: int = 3,
+    ) -> None:
+        from petsc4py import PETSc
+
+        self.ksp = PETSc.KSP().create(comm)
+        self.ksp.setOptionsPrefix(prefix)
+        self.ksp.setType("preonly")
+        pc = self.ksp.getPC()
+        pc.setType("lu")
+        if lu_package != "petsc":
+            pc.setFactorSolverType(lu_package)
+        self.ksp.setFromOptions()
+        self.V = V
+        self.refinement_sweeps = refinement_sweeps
+        self.solves = 0
+        self.refinements = 0
+        self.set_operator(A)
+
+    def set_operator(self, A: Any) -> None:
+        """Use a new (or changed) operator: the next solve refactorizes."""
+        self.ksp.setOperators(A)
+        self._residual = ExtendedResidual(A, self.V) if self.refinement_sweeps else None
+
+    def solve(self, b: Any, x: Any) -> None:
+        """Solve ``A x = b`` (then refine); raise if PETSc reports divergence."""
+        from petsc4py import PETSc
+
+        self.ksp.solve(b, x)
+        self._check()
+        if self._residual is not None:
+            r, dx = b.duplicate(), b.duplicate()
+            for _ in range(self.refinement_sweeps):
+                x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+                with x.localForm() as x_local:
+                    r.array[:] = self._residual.compute(b.array, x_local.array)
+                self.ksp.solve(r, dx)
+                self._check()
+                x.axpy(1.0, dx)
+                self.refinements += 1
+                if dx.norm() <= 1e-15 * x.norm():
+                    break
+            r.destroy()
+            dx.destroy()
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        self.solves += 1
+
+    def _check(self) -> None:
+        reason = self.ksp.getConvergedReason()
+        if reason < 0:
+            raise RuntimeError(f"linear solve failed: KSP converged reason {reason}")
+
+    def destroy(self) -> None:
+        """Free the KSP."""
+        self.ksp.destroy()

@@ -1,0 +1,42 @@
+# SPDX-License-Identifier: MIT
+"""Body force: ``f = ρ B ∫ Tᵀ g dA`` (gravity in y), part of ``f̄`` in Eq. 4."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import numpy as np
+import numpy.typing as npt
+
+from ..context import SubBlockContext
+from .base import Operator, UFLTermBase
+
+__all__ = ["BodyForceTerm"]
+
+
+class BodyForceTerm(UFLTermBase):
+    """Gravity load ρ·g [N/mm³ · mm] scaled by the load factor λ(t)."""
+
+    name: ClassVar[str] = "body_force"
+    operator: ClassVar[Operator] = Operator.NONE
+
+    def __init__(self, ctx: SubBlockContext, load_factor: Callable[[float], float]) -> None:
+        super().__init__(ctx)
+        import ufl
+        from dolfinx import fem
+
+        g = ctx.scene.loading.gravity
+        force = fem.Constant(
+            ctx.msh, np.array([0.0, ctx.scene.material.density * ctx.thickness * g])
+        )
+        w = ufl.TestFunction(ctx.V)
+        linear = self._compile(ufl.inner(force, ctx.affine_displacement(w)) * ufl.dx)
+        self._unit = self._assemble_local_vector(linear)
+        self._factor = load_factor
+
+    def rhs(self, time: float) -> npt.NDArray[np.float64] | None:
+        return self._factor(time) * self._unit
+
+    def describe(self) -> dict[str, Any]:
+        return {"gravity": self.ctx.scene.loading.gravity}
