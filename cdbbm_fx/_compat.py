@@ -71,9 +71,9 @@ def geometry_dofmap(msh: Any) -> Any:
     """
     geom = msh.geometry
     dofmaps = getattr(geom, "dofmaps", None)
-    if callable(dofmaps):
-        return dofmaps(0)
-    return geom.dofmap
+    if dofmaps is None:  # dolfinx 0.10
+        return geom.dofmap
+    return dofmaps(0) if callable(dofmaps) else dofmaps[0]
 
 
 def versions() -> dict[str, str]:

@@ -108,15 +108,20 @@ def _run(args: argparse.Namespace) -> int:
     from mpi4py import MPI
 
     scene = create_scene(args.case, args.overrides)  # validates before any mesh is built
-    if args.method == "fem":
-        print("cdbbm: error: --method fem needs the reference FE model (issue #5), which "
-              "has not landed yet", file=sys.stderr)
-        return 2
-    from .model import CDBBMModel
-
     out = args.out if args.out is not None else Path("out") / Path(str(args.case)).stem
     comm = MPI.COMM_WORLD
-    model = CDBBMModel(scene, comm)
+    if args.method == "fem":
+        try:
+            from reference_fem.model import FEMModel
+        except ModuleNotFoundError as err:
+            raise ParameterError(
+                f"--method fem: the reference FE model is not available ({err})"
+            ) from err
+        model = FEMModel(scene, comm)
+    else:
+        from .model import CDBBMModel
+
+        model = CDBBMModel(scene, comm)
     result = model.run(out, progress=not args.quiet)
     if comm.rank == 0:
         s = result.summary

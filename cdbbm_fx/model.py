@@ -333,9 +333,9 @@ class CDBBMModel:
             v for k, v in timings.items() if k.startswith("setup:")
         )
         summary["timings_s"] = timings
-        summary["solves"] = None
         if out_dir is not None and rank0:
             write_json_atomic(out_dir / "summary.json", summary)
+        self.comm.Barrier()  # every rank returns after the files are complete
 
     def _reference(self, tip: float | None) -> dict[str, Any]:
         """Timoshenko's tip deflection and the relative error, for the built-in cantilever."""

@@ -22,6 +22,7 @@ __all__ = [
     "Cohesive",
     "Contact",
     "Effects",
+    "FEMSettings",
     "Geometry",
     "Loading",
     "Material",
@@ -394,6 +395,31 @@ class Output(SectionBase):
     )
 
 
+@dataclass(frozen=True)
+class FEMSettings(SectionBase):
+    """Settings of the finite-element reference (``--method fem``, reference_fem/)."""
+
+    section: ClassVar[str] = "fem"
+    element: str = param(
+        "Q2", "-", "element: Q1/Q2 on quadrilaterals, P1/P2 on triangles",
+        choices=("Q1", "Q2", "P1", "P2"),
+    )
+    control: str = param(
+        "arc_length", "-", "load control: arc_length (path-following) or displacement",
+        choices=("arc_length", "displacement"),
+    )
+    steps: int = param(150, "-", "target number of load or arc-length steps", low=1)
+    max_iterations: int = param(25, "-", "Newton iterations per step before a cut", low=1)
+    tolerance: float = param(
+        1.0e-8, "-", "relative residual tolerance of Newton", low=0, low_open=True, high=1e-2
+    )
+    max_cuts: int = param(12, "-", "step cuts allowed per step before the run stops", low=0)
+    interface_stiffness: float = param(
+        0.0, "N/mm^3", "initial cohesive stiffness per area K0; 0 means Eq. 32 (E / dy)",
+        low=0.0,
+    )
+
+
 SECTIONS: tuple[type[SectionBase], ...] = (
     Geometry,
     Material,
@@ -407,4 +433,5 @@ SECTIONS: tuple[type[SectionBase], ...] = (
     Effects,
     Solver,
     Output,
+    FEMSettings,
 )

@@ -29,6 +29,7 @@ from .params import (
     Cohesive,
     Contact,
     Effects,
+    FEMSettings,
     Geometry,
     Loading,
     Material,
@@ -69,7 +70,8 @@ class CaseDefinition:
         title: One-line description.
         keys: Dotted parameter names the case accepts (``section.*`` for a whole section).
         defaults: Case values that differ from the section defaults.
-        available: Empty when the case runs; otherwise why it cannot run yet.
+        available: Empty when the CDBBM can run the case; otherwise why it cannot yet
+            (the FE reference decides for itself which cases it runs).
     """
 
     name: str
@@ -106,6 +108,7 @@ _COMMON = (
     "loading.gravity",
     "loading.ramp_time",
     "loading.point_loads",
+    "fem.*",
 )
 
 _FRACTURE = (
@@ -240,6 +243,7 @@ class Scene:
     effects: Effects = field(default_factory=Effects)
     solver: Solver = field(default_factory=Solver)
     output: Output = field(default_factory=Output)
+    fem: FEMSettings = field(default_factory=FEMSettings)
     source: str = "built-in"
     base_dir: str = "."
 
@@ -355,20 +359,17 @@ def _apply(
     base_dir: str,
 ) -> Scene:
     case = CASES[case_name]
-    values = {s: dict(v) for s, v in base.items()}
-    for key, value in overrides.items():
-        section, name = _split_key(case, key)
-        values[section][name] = value
-    sections = {}
-    for s in SECTIONS:
-        try:
-            sections[s.section] = s(**values[s.section])
-        except SceneError:
-            raise
-        except ParameterError as err:
-            where = "" if source == "built-in" else f"scene file {source}: "
-            raise SceneError(f"{where}{err}") from err
-    return Scene(case=case_name, source=source, base_dir=base_dir, **sections)
+    where = "" if source == "built-in" else f"scene file {source}: "
+    try:
+        values = {s: dict(v) for s, v in base.items()}
+        for key, value in overrides.items():
+            section, name = _split_key(case, key)
+            values[section][name] = value
+        sections = {s.section: s(**values[s.section]) for s in SECTIONS}
+        return Scene(case=case_name, source=source, base_dir=base_dir, **sections)
+    except ParameterError as err:
+        text = str(err)
+        raise SceneError(text if text.startswith(where) else where + text) from err
 
 
 def _case_defaults(case_name: str) -> dict[str, dict[str, Any]]:
