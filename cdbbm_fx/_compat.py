@@ -17,6 +17,7 @@ __all__ = [
     "DolfinxMissingError",
     "geometry_dofmap",
     "import_dolfinx",
+    "shared_facet_partitioner",
     "versions",
 ]
 
@@ -74,6 +75,19 @@ def geometry_dofmap(msh: Any) -> Any:
     if dofmaps is None:  # dolfinx 0.10
         return geom.dofmap
     return dofmaps(0) if callable(dofmaps) else dofmaps[0]
+
+
+def shared_facet_partitioner() -> Any:
+    """A cell partitioner with ``GhostMode.shared_facet`` (for meshes read from files).
+
+    dolfinx 0.11 requires ``max_facet_to_cell_links`` (2 for manifold meshes); 0.10 did not.
+    """
+    from dolfinx import mesh as dmesh
+
+    try:
+        return dmesh.create_cell_partitioner(dmesh.GhostMode.shared_facet, 2)
+    except TypeError:
+        return dmesh.create_cell_partitioner(dmesh.GhostMode.shared_facet)
 
 
 def versions() -> dict[str, str]:

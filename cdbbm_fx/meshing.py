@@ -16,7 +16,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ._compat import import_dolfinx
+from ._compat import import_dolfinx, shared_facet_partitioner
 from .scene import Scene, SceneError
 
 __all__ = [
@@ -130,11 +130,10 @@ def _cantilever_mesh(scene: Scene, comm: Any) -> MeshData:
 
 def _read_msh(scene: Scene, comm: Any) -> MeshData:
     import_dolfinx()
-    from dolfinx import mesh as dmesh
     from dolfinx.io import gmsh as dgmsh
 
     path = scene.mesh_file()
-    partitioner = dmesh.create_cell_partitioner(dmesh.GhostMode.shared_facet)
+    partitioner = shared_facet_partitioner()
     data = dgmsh.read_from_msh(str(path), comm, rank=0, gdim=2, partitioner=partitioner)
     msh = data.mesh
     if msh.topology.dim != 2:
@@ -151,7 +150,8 @@ def _read_msh(scene: Scene, comm: Any) -> MeshData:
         tag = getattr(scene.regions, name)
         count = comm.allreduce(int(np.count_nonzero(facet_tags.values == tag)))
         if count == 0:
-            present = sorted(set(comm.allgather(tuple(np.unique(facet_tags.values)))[0]))
+            local = [int(v) for v in np.unique(facet_tags.values)]
+            present = sorted({v for part in comm.allgather(local) for v in part})
             raise SceneError(
                 f"regions.{name} = {tag}: no facet of {path} carries this physical tag "
                 f"(facet tags present: {present})"

@@ -238,7 +238,8 @@ def locate_points(
     pts = np.zeros((points.shape[0], 3))
     pts[:, :2] = points
     owned = np.arange(topology.num_owned, dtype=np.int32)
-    tree = geometry.bb_tree(msh, msh.topology.dim, entities=owned)
+    # padded boxes: points on shared vertices must find every neighbour despite round-off
+    tree = geometry.bb_tree(msh, msh.topology.dim, entities=owned, padding=1e-10)
     candidates = geometry.compute_collisions_points(tree, pts)
     colliding = geometry.compute_colliding_cells(msh, candidates, pts)
     counts = np.diff(colliding.offsets)
