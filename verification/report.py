@@ -1,0 +1,233 @@
+# SPDX-License-Identifier: MIT
+"""``cdbbm verify`` and ``make report``: run the studies, write figures, tables and JSON.
+
+Today the report covers the cases the CDBBM can run (the cantilever, paper Sec. 7.1); the
+DCB, ENF and MMB sections are added as those solvers land. Each study's numbers are
+written to ``results.json`` before the figures are drawn, so a failed plot loses nothing.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from cdbbm_fx import __version__
+from cdbbm_fx.history import write_json_atomic
+from cdbbm_fx.scene import CASES
+
+from .cantilever import run_cantilever_study
+from .document import Document
+
+__all__ = ["machine_info", "run_verification"]
+
+
+def machine_info() -> dict[str, Any]:
+    """Cores, CPU model and Python of this machine (absolute times vary between machines)."""
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    from cdbbm_fx._compat import versions
+
+    return {"cores": os.cpu_count(), "cpu": cpu, "python": platform.python_version(),
+            "platform": platform.platform(), **versions()}
+
+
+def _pct(x: float | None) -> str:
+    return "—" if x is None else f"{100 * x:+.3f} %"
+
+
+def _plot_cantilever(data: dict[str, Any], root: Path) -> dict[str, Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figs: dict[str, Path] = {}
+    ex = data["exact"]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.plot(ex["x"], ex["v"], "k-", lw=2.5, label="Timoshenko (exact)")
+    styles = ["o", "s", "^", "v", "x", "d"]
+    for style, run in zip(styles, data["fig9"], strict=False):
+        d = run["deflection"]
+        xs, vs = [p[0] for p in d], [p[1] for p in d]
+        ax.plot(xs[::6], vs[::6], style, ms=4, mfc="none",
+                label=f"{run['label']} ({_pct(run['relative_error'])})")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("mid-plane deflection v [mm]")
+    ax.set_title("Cantilever, P = 1 N (paper Fig. 9)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    figs["fig9"] = root / "fig09_cantilever_deflection.png"
+    fig.tight_layout()
+    fig.savefig(figs["fig9"], dpi=130)
+    plt.close(fig)
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.3))
+    for name, entry in data["refinement"].items():
+        rows = entry["rows"]
+        h = [r["h"] for r in rows]
+        err = [max(abs(r["relative_error"]), 1e-6) for r in rows]
+        t = [r["wall_time_s"] for r in rows]
+        ax1.loglog(h, err, "o-", label=entry["label"])
+        ax2.loglog(t, err, "o-", label=entry["label"])
+    ax1.set_xlabel("sub-block width dx [mm] (dy = dx/2)")
+    ax1.set_ylabel("|tip deflection error|")
+    ax1.invert_xaxis()
+    ax1.set_title("refinement")
+    ax2.set_xlabel("wall time [s] (one run, this machine)")
+    ax2.set_title("accuracy against run time")
+    from matplotlib.ticker import NullFormatter
+
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    ax2.legend(fontsize=7)
+    figs["refinement"] = root / "cantilever_refinement_cost.png"
+    fig.tight_layout()
+    fig.savefig(figs["refinement"], dpi=130)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for h in sorted({r["h"] for r in data["stiffness"]}, reverse=True):
+        rows = [r for r in data["stiffness"] if r["h"] == h]
+        ax.semilogx([r["k_per_EB"] for r in rows], [100 * r["relative_error"] for r in rows],
+                    "o-", label=f"dx = {h:g} mm ({rows[0]['sub_blocks']} sub-blocks)")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("bonding stiffness k_n / (E·B)")
+    ax.set_ylabel("tip deflection error [%]")
+    ax.set_title("edge layout: penalty compliance against discretisation")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    figs["stiffness"] = root / "cantilever_bonding_stiffness.png"
+    fig.tight_layout()
+    fig.savefig(figs["stiffness"], dpi=130)
+    plt.close(fig)
+    return figs
+
+
+def _cantilever_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> None:
+    doc.heading("Cantilever (paper Sec. 7.1, Fig. 9)")
+    doc.paragraph(
+        f"L = 30 mm, h = 1 mm, B = 1 mm, E = 300 GPa, ν = 0.3, plane stress, end load "
+        f"P = 1 N as Timoshenko's parabolic shear, root clamped by DDA fixed points. Exact tip "
+        f"deflection {data['exact']['tip_deflection']:.6f} mm. Errors are relative to it."
+    )
+    doc.table(
+        ["variant", "sub-blocks", "tip deflection [mm]", "error", "wall time [s]", "pass (|e|<1 %)"],
+        [[r["label"], r["sub_blocks"], f"{r['tip_deflection']:.6f}", _pct(r["relative_error"]),
+          f"{r['wall_time_s']:.2f}",
+          ("yes" if abs(r["relative_error"]) < 0.01 else "no")
+          + ("" if r["variant"] == "rect-edge" else " (comparison)")]
+         for r in data["fig9"]],
+    )
+    doc.figure(figs["fig9"], "Mid-plane deflection against Timoshenko's solution (Fig. 9).")
+    doc.paragraph(
+        "The paper's layout (one bonding spring per shared vertex pair) locks in bending on "
+        "quadrilateral sub-blocks: two stiff springs per edge force the two affine fields to "
+        "agree along the whole edge. The default edge layout (one spring at each edge "
+        "midpoint, plus weak vertex springs of 1e-3·E·B against the checkerboard rotation "
+        "mode) does not lock. The one-block DDA cannot bend at all."
+    )
+    doc.heading("Refinement and cost", 3)
+    rows = []
+    for entry in data["refinement"].values():
+        for r in entry["rows"]:
+            rows.append([entry["label"], f"{r['h']:g}", r["sub_blocks"],
+                         _pct(r["relative_error"]), f"{r['wall_time_s']:.2f}"])
+        rate = entry["observed_rate"]
+        rows.append([entry["label"], "observed order", "", "—" if rate is None else f"{rate:.2f}",
+                     ""])
+    doc.table(["variant", "dx [mm]", "sub-blocks", "error", "wall time [s]"], rows)
+    doc.figure(figs["refinement"], "Tip error under refinement (dy = dx/2) and against the "
+               "wall time of one run on this machine.")
+    doc.heading("Bonding stiffness", 3)
+    doc.table(
+        ["k_n/(E·B)", "dx [mm]", "sub-blocks", "error"],
+        [[f"{r['k_per_EB']:g}", f"{r['h']:g}", r["sub_blocks"], _pct(r["relative_error"])]
+         for r in data["stiffness"]],
+    )
+    doc.figure(figs["stiffness"], "Edge layout: the springs' own compliance makes the beam "
+               "softer (positive error) while the constant-strain sub-blocks make it stiffer.")
+    dyn = data["dynamic"]
+    doc.heading("What an effect the scene does not need costs", 3)
+    doc.table(
+        ["run", "steps", "tip deflection [mm]", "wall time [s]"],
+        [["static (inertia off: no mass matrix, one solve)", 1,
+          f"{dyn['static']['tip_deflection']:.8f}", f"{dyn['static']['wall_time_s']:.2f}"],
+         ["inertia forced on (DDA steps, dynamic ratio 0.9)", 400,
+          f"{dyn['dynamic']['tip_deflection']:.8f}", f"{dyn['dynamic']['wall_time_s']:.2f}"]],
+    )
+    doc.paragraph(
+        f"The dynamic run settles to the static deflection within "
+        f"{abs(100 * dyn['settled_difference']):.2e} % and costs {dyn['time_ratio']:.0f}× the "
+        f"time of the static solve."
+    )
+
+
+def run_verification(
+    cases: Sequence[str], *, quick: bool, out: Path
+) -> int:
+    """Run the verification studies of ``cases`` and write the report into ``out``.
+
+    Args:
+        cases: Case names; empty means every case the CDBBM can run.
+        quick: The coarse profile (CI, first use).
+        out: Report folder.
+
+    Returns:
+        Exit status: 0 when every requested study ran.
+    """
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size > 1:
+        raise RuntimeError("cdbbm verify runs its studies itself: start it on one process")
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        from cdbbm_fx.params import ParameterError
+
+        raise ParameterError(f"cdbbm verify: unknown case {unknown[0]!r}; cases: "
+                             f"{', '.join(CASES)}")
+    wanted = list(cases) or [n for n, c in CASES.items() if not c.available]
+    skipped = {n: CASES[n].available for n in wanted if CASES[n].available}
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    results: dict[str, Any] = {
+        "cdbbm_fx": __version__,
+        "profile": "quick" if quick else "full",
+        "machine": machine_info(),
+        "note": "absolute wall times vary between machines; compare ratios",
+        "cases": {},
+        "skipped": skipped,
+    }
+    doc = Document("cdbbm-fx verification report")
+    m = results["machine"]
+    doc.paragraph(
+        f"Profile: {results['profile']}. Machine: {m['cores']} cores, {m['cpu']}; dolfinx "
+        f"{m.get('dolfinx')}, PETSc {m.get('PETSc')}. Absolute times vary between machines."
+    )
+    if "cantilever" in wanted:
+        print("cantilever study:", flush=True)
+        data = run_cantilever_study(quick=quick)
+        results["cases"]["cantilever"] = data
+        write_json_atomic(out / "results.json", results)
+        figs = _plot_cantilever(data, out)
+        _cantilever_section(doc, data, figs)
+    for name, why in skipped.items():
+        doc.heading(f"{name}: not in this report yet", 2)
+        doc.paragraph(why)
+    results["wall_time_s"] = time.perf_counter() - t0
+    doc.paragraph(f"Report generated in {results['wall_time_s']:.1f} s.")
+    write_json_atomic(out / "results.json", results)
+    md, page = doc.write(out)
+    print(f"wrote {md}, {page}, {out / 'results.json'} ({results['wall_time_s']:.1f} s)")
+    return 0
