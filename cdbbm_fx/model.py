@@ -62,11 +62,13 @@ class RunResult:
         summary: The ``summary.json`` content.
         history: One dict per accepted step (the ``history.csv`` rows).
         deflection: Mid-line ``(x, v)`` rows for beam cases [mm], or None.
+        unknowns: Final local DOF array of the sub-block unknowns (this rank), or None.
     """
 
     summary: dict[str, Any]
     history: list[dict[str, float]] = field(default_factory=list)
     deflection: npt.NDArray[np.float64] | None = None
+    unknowns: npt.NDArray[np.float64] | None = None
 
 
 class _Interrupted(Exception):
@@ -216,6 +218,12 @@ class CDBBMModel:
             write_json_atomic(out_dir / "summary.json", summary)
         result = RunResult(summary)
         tip_load = scene.loading.tip_load
+        fields = None
+        if out_dir is not None and scene.output.fields:
+            from .fields import FieldWriter
+
+            comm.Barrier()  # the folder exists before every rank opens the file
+            fields = FieldWriter(self.ctx, out_dir / "fields.xdmf")
 
         def on_step(state: StepState) -> None:
             v_tip = float(tip_probe.compute(state.unknowns)[0, 1])
@@ -235,6 +243,8 @@ class CDBBMModel:
             result.history.append(row)
             if state.step % scene.output.every == 0:
                 writer.append(row)
+                if fields is not None:
+                    fields.write(state.unknowns, state.time)
             if progress and rank0 and stepper is not None:
                 elapsed = time.perf_counter() - t_start
                 eta = elapsed / state.step * (stepper.num_steps - state.step)
@@ -276,6 +286,8 @@ class CDBBMModel:
         finally:
             signal.signal(signal.SIGTERM, previous)
             writer.close()
+            if fields is not None:
+                fields.close()
         self._finish(summary, result, final, root, tip, status, out_dir, t_start)
         return result
 
@@ -315,6 +327,7 @@ class CDBBMModel:
             summary["final"] = dict(hist[-1])
             summary["tip_deflection"] = hist[-1]["delta"]
         if final is not None:
+            result.unknowns = final.unknowns
             energies = {
                 t.name: self.comm.allreduce(t.energy(final.unknowns, final.time))
                 for t in self.terms

@@ -388,7 +388,9 @@ class Output(SectionBase):
     """What a run writes besides history.csv and summary.json."""
 
     section: ClassVar[str] = "output"
-    fields: bool = param(False, "-", "write sub-block displacement and stress fields (VTX)")
+    fields: bool = param(
+        False, "-", "write sub-block unknowns, stresses and displacements to fields.xdmf"
+    )
     every: int = param(1, "-", "write a history row every N accepted steps", low=1)
     deflection_points: int = param(
         121, "-", "cantilever: number of mid-plane points in deflection.csv", low=2
