@@ -21,7 +21,6 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
-from . import __version__
 from .params import SECTIONS, ParameterError, ParameterWarning
 from .scene import CASES, create_scene
 

@@ -64,7 +64,7 @@ class HistoryWriter:
         self.rows = 0
         self._fh = None
         if path is not None:
-            self._fh = open(path, "w", newline="", encoding="utf-8")  # noqa: SIM115
+            self._fh = open(path, "w", newline="", encoding="utf-8")
             self._write([*self.columns])
 
     def _write(self, values: Sequence[Any]) -> None:

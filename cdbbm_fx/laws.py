@@ -121,9 +121,9 @@ BoolArray = npt.NDArray[np.bool_]
 
 
 class MixedModeCriterion(Enum):
-    """Power-law mixed-mode failure criterion (paper Eq. 35).
+    r"""Power-law mixed-mode failure criterion (paper Eq. 35).
 
-    The spring fails when :math:`(G_I/G_{Ic})^p + (G_{II}/G_{IIc})^p \\ge 1`.
+    The spring fails when :math:`(G_I/G_{Ic})^p + (G_{II}/G_{IIc})^p \ge 1`.
     """
 
     QUADRATIC = 2
@@ -162,16 +162,16 @@ def _check_positive_finite(owner: str, name: str, value: object) -> float:
 
 @dataclass(frozen=True)
 class BilinearLaw:
-    """Bilinear (triangular) traction–separation law of one mode (paper Eqs. 31–34).
+    r"""Bilinear (triangular) traction–separation law of one mode (paper Eqs. 31–34).
 
     Args:
         stiffness: Initial stiffness per area :math:`K_0` (N/mm³).
-        strength: Cohesive strength :math:`\\sigma_c` or :math:`\\tau_c` (MPa).
+        strength: Cohesive strength :math:`\sigma_c` or :math:`\tau_c` (MPa).
         fracture_energy: Critical energy release rate :math:`G_c` (N/mm).
 
     Raises:
         ValueError: If a field is not positive and finite, or if
-            :math:`\\sigma_c^2 \\ge 2 K_0 G_c` (no softening branch: snap-back).
+            :math:`\sigma_c^2 \ge 2 K_0 G_c` (no softening branch: snap-back).
         TypeError: If a field is not a real number.
     """
 
@@ -197,28 +197,28 @@ class BilinearLaw:
 
     @property
     def onset_opening(self) -> float:
-        """Opening at peak traction :math:`\\delta_0 = \\sigma_c/K_0` (mm), paper's δc."""
+        r"""Opening at peak traction :math:`\delta_0 = \sigma_c/K_0` (mm), paper's δc."""
         return self.strength / self.stiffness
 
     @property
     def final_opening(self) -> float:
-        """Opening at zero traction :math:`\\delta_f = 2 G_c/\\sigma_c` (mm), paper's δm."""
+        r"""Opening at zero traction :math:`\delta_f = 2 G_c/\sigma_c` (mm), paper's δm."""
         return 2.0 * self.fracture_energy / self.strength
 
     @property
     def softening_slope(self) -> float:
-        """Slope of the softening branch :math:`-\\sigma_c/(\\delta_f - \\delta_0)` (N/mm³)."""
+        r"""Slope of the softening branch :math:`-\sigma_c/(\delta_f - \delta_0)` (N/mm³)."""
         return -self.strength / (self.final_opening - self.onset_opening)
 
     def envelope(self, opening: npt.ArrayLike) -> FloatArray:
-        """Traction on the monotonic-loading envelope.
+        r"""Traction on the monotonic-loading envelope.
 
-        The envelope is odd in the opening: :math:`t = \\mathrm{sign}(\\delta)\\,
-        t_{env}(|\\delta|)`. (Compression of the normal mode is handled by
+        The envelope is odd in the opening: :math:`t = \mathrm{sign}(\delta)\,
+        t_{env}(|\delta|)`. (Compression of the normal mode is handled by
         :class:`MixedModeLaw`, not here.)
 
         Args:
-            opening: Opening :math:`\\delta` (mm), any shape.
+            opening: Opening :math:`\delta` (mm), any shape.
 
         Returns:
             Traction (MPa), same shape as ``opening``.
@@ -231,11 +231,11 @@ class BilinearLaw:
         return np.asarray(np.copysign(t, s), dtype=np.float64)
 
     def energy(self, kappa: npt.ArrayLike) -> FloatArray:
-        """Energy per area absorbed up to the history :math:`\\kappa` (area under envelope).
+        r"""Energy per area absorbed up to the history :math:`\kappa` (area under envelope).
 
-        :math:`G(\\kappa) = \\tfrac12 K_0\\kappa^2` for :math:`\\kappa \\le \\delta_0`,
-        :math:`G_c - \\tfrac12 t_{env}(\\kappa)(\\delta_f - \\kappa)` beyond, :math:`G_c` from
-        :math:`\\delta_f` on.
+        :math:`G(\kappa) = \tfrac12 K_0\kappa^2` for :math:`\kappa \le \delta_0`,
+        :math:`G_c - \tfrac12 t_{env}(\kappa)(\delta_f - \kappa)` beyond, :math:`G_c` from
+        :math:`\delta_f` on.
 
         Args:
             kappa: Largest opening reached (mm), any shape; its absolute value is used.
@@ -251,10 +251,10 @@ class BilinearLaw:
         return np.asarray(g, dtype=np.float64)
 
     def paper_energy(self, kappa: npt.ArrayLike) -> FloatArray:
-        """The paper's printed Eq. 36 measure :math:`G_c (\\kappa-\\delta_0)/(\\delta_f-\\delta_0)`.
+        r"""The paper's printed Eq. 36 measure :math:`G_c (\kappa-\delta_0)/(\delta_f-\delta_0)`.
 
         Clipped to :math:`[0, G_c]`: zero up to the onset of softening, :math:`G_c` from
-        :math:`\\delta_f` on. Not an energy; see the module docstring.
+        :math:`\delta_f` on. Not an energy; see the module docstring.
 
         Args:
             kappa: Largest opening reached (mm), any shape; its absolute value is used.
@@ -268,14 +268,14 @@ class BilinearLaw:
         return np.asarray(self.fracture_energy * ratio, dtype=np.float64)
 
     def secant(self, kappa: npt.ArrayLike) -> FloatArray:
-        """Secant stiffness per area for the history :math:`\\kappa` (paper Eqs. 33/34).
+        r"""Secant stiffness per area for the history :math:`\kappa` (paper Eqs. 33/34).
 
         Args:
             kappa: Largest opening reached (mm), any shape; its absolute value is used.
 
         Returns:
-            :math:`K_0` for :math:`\\kappa \\le \\delta_0`, :math:`t_{env}(\\kappa)/\\kappa`
-            beyond, 0 from :math:`\\delta_f` on (N/mm³), same shape as ``kappa``.
+            :math:`K_0` for :math:`\kappa \le \delta_0`, :math:`t_{env}(\kappa)/\kappa`
+            beyond, 0 from :math:`\delta_f` on (N/mm³), same shape as ``kappa``.
         """
         m = np.abs(np.asarray(kappa, dtype=np.float64))
         t = self.envelope(m)
@@ -284,9 +284,9 @@ class BilinearLaw:
         return k
 
     def dissipated(self, kappa: npt.ArrayLike) -> FloatArray:
-        """Energy per area dissipated at history :math:`\\kappa`, intact spring.
+        r"""Energy per area dissipated at history :math:`\kappa`, intact spring.
 
-        :math:`G(\\kappa) - \\tfrac12 k_{sec}(\\kappa)\\kappa^2`: the area between the envelope
+        :math:`G(\kappa) - \tfrac12 k_{sec}(\kappa)\kappa^2`: the area between the envelope
         and the secant.
 
         Args:
@@ -301,17 +301,17 @@ class BilinearLaw:
 
 @dataclass(frozen=True)
 class MixedModeLaw:
-    """Normal and shear bilinear laws with a mixed-mode failure criterion (Eqs. 31–36).
+    r"""Normal and shear bilinear laws with a mixed-mode failure criterion (Eqs. 31–36).
 
     Args:
-        normal: Law of the normal (mode I) spring: :math:`K_{n0}, \\sigma_c, G_{Ic}`.
-        shear: Law of the shear (mode II) spring: :math:`K_{s0}, \\tau_c, G_{IIc}`.
+        normal: Law of the normal (mode I) spring: :math:`K_{n0}, \sigma_c, G_{Ic}`.
+        shear: Law of the shear (mode II) spring: :math:`K_{s0}, \tau_c, G_{IIc}`.
         criterion: Power of the criterion (Eq. 35); quadratic by default.
         energy_measure: Measure of :math:`G_I, G_{II}` in the criterion (Eq. 36 choice).
         compression_stiffness: Stiffness per area :math:`K_{comp}` under a compressive
             normal opening (N/mm³); ``None`` means :math:`K_{n0}`.
         compression_after_failure: Whether a failed spring still carries compressive normal
-            traction :math:`K_{comp}\\,\\delta_n` (True: FE reference; False: the CDBBM,
+            traction :math:`K_{comp}\,\delta_n` (True: FE reference; False: the CDBBM,
             which hands compression to its contact module).
 
     Raises:
@@ -415,13 +415,13 @@ class MixedModeLaw:
         compression_stiffness: float | None = None,
         compression_after_failure: bool = True,
     ) -> Self:
-        """Build the law from material and cohesive parameters (Eqs. 31–32).
+        r"""Build the law from material and cohesive parameters (Eqs. 31–32).
 
         Stiffnesses per area are either given (``normal_stiffness``, ``shear_stiffness``)
         or derived from the paper's Eq. 32, :math:`k_{r0} = E B r`, :math:`k_{s0} = G B r`
         with :math:`r = w/h` the width-to-height ratio of a sub-block: per tributary area
         :math:`A = w B` this is :math:`K_{n0} = E/h` and :math:`K_{s0} = G/h`, with
-        ``block_height`` = :math:`h`. :math:`G` is given, or :math:`E/(2(1+\\nu))`.
+        ``block_height`` = :math:`h`. :math:`G` is given, or :math:`E/(2(1+\nu))`.
 
         Args:
             sigma_c: Normal cohesive strength (MPa).
@@ -618,7 +618,7 @@ def evaluate_cohesive(
     shear_opening: npt.ArrayLike,
     state: CohesiveState,
 ) -> tuple[CohesiveResponse, CohesiveState]:
-    """Tractions, stiffnesses and failure of an array of springs for given openings.
+    r"""Tractions, stiffnesses and failure of an array of springs for given openings.
 
     The input ``state`` is the last converged history and is not modified. The returned
     state is the *trial* state, with the histories updated by these openings and the
@@ -626,9 +626,9 @@ def evaluate_cohesive(
 
     Args:
         law: The mixed-mode law.
-        normal_opening: Normal openings :math:`\\delta_n` (mm), shape ``(n,)``, positive in
+        normal_opening: Normal openings :math:`\delta_n` (mm), shape ``(n,)``, positive in
             tension.
-        shear_opening: Shear openings :math:`\\delta_s` (mm), shape ``(n,)``.
+        shear_opening: Shear openings :math:`\delta_s` (mm), shape ``(n,)``.
         state: History before these openings.
 
     Returns:
@@ -718,12 +718,12 @@ def evaluate_cohesive(
 
 
 def dissipated_energy_density(law: MixedModeLaw, state: CohesiveState) -> FloatArray:
-    """Energy per area dissipated by each spring (N/mm); multiply by its area for N·mm.
+    r"""Energy per area dissipated by each spring (N/mm); multiply by its area for N·mm.
 
-    Intact springs: :math:`\\sum_{modes} [G(\\kappa) - \\tfrac12 k_{sec}(\\kappa)\\kappa^2]`.
+    Intact springs: :math:`\sum_{modes} [G(\kappa) - \tfrac12 k_{sec}(\kappa)\kappa^2]`.
     Failed springs: :attr:`CohesiveState.failure_energy`, the total work done on the spring
     up to failure (the elastic energy stored at failure is released and counted as
-    dissipated; this is :math:`\\sum_{modes} G(\\kappa)` when each mode is at its largest
+    dissipated; this is :math:`\sum_{modes} G(\kappa)` when each mode is at its largest
     opening at failure). Always the work measure, whatever the law's
     :class:`EnergyMeasure`.
 

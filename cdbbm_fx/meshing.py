@@ -123,7 +123,8 @@ def _cantilever_mesh(scene: Scene, comm: Any) -> MeshData:
     num_cells = msh.topology.index_map(msh.topology.dim).size_local
     num_cells += msh.topology.index_map(msh.topology.dim).num_ghosts
     cells = np.arange(num_cells, dtype=np.int32)
-    cell_tags = dmesh.meshtags(msh, msh.topology.dim, cells, np.full(num_cells, CONTINUUM, np.int32))
+    values = np.full(num_cells, CONTINUUM, np.int32)
+    cell_tags = dmesh.meshtags(msh, msh.topology.dim, cells, values)
     del dolfinx
     return MeshData(msh, cell_tags, facet_tags, FIXED, LOADED)
 

@@ -235,7 +235,8 @@ class MeshParams(SectionBase):
     section: ClassVar[str] = "mesh"
     type: str = param(
         "rect", "-",
-        "rect: rectangles; skew: parallelograms slanted alternately row by row (herringbone); triangle: "
+        "rect: rectangles; skew: parallelograms slanted alternately row by row "
+        "(herringbone); triangle: "
         "rectangles cut by a diagonal; file: a gmsh .msh given by mesh.file",
         choices=("rect", "skew", "triangle", "file"),
     )

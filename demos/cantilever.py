@@ -42,11 +42,11 @@
 # +
 from pathlib import Path
 
+from mpi4py import MPI
+
 import numpy as np
 
 import cdbbm_fx  # noqa: F401  (imports the dolfinx wheel before petsc4py)
-from mpi4py import MPI
-
 from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
 from verification.analytic import timoshenko_midplane_deflection
@@ -75,8 +75,9 @@ model = CDBBMModel(scene)
 result = model.run(out / "edge")
 s = result.summary
 say(f"{s['sub_blocks']} sub-blocks, active terms: {', '.join(s['terms'])}")
-say(f"tip deflection {s['tip_deflection']:.6f} mm, Timoshenko "
-    f"{s['reference']['tip_deflection']:.6f} mm, error {100 * s['reference']['relative_error']:+.3f} %")
+ref = s["reference"]
+say(f"tip deflection {s['tip_deflection']:.6f} mm, Timoshenko {ref['tip_deflection']:.6f} mm,"
+    f" error {100 * ref['relative_error']:+.3f} %")
 
 # ## The paper's layout: one spring at each shared vertex pair
 #
@@ -92,9 +93,9 @@ say(f"vertex layout: error {100 * locked.summary['reference']['relative_error']:
 x = result.deflection[:, 0]
 exact = timoshenko_midplane_deflection(x, P=-1.0, L=30.0, h=1.0, E=3e5, nu=0.3, B=1.0)
 if __name__ == "__main__" and comm.rank == 0:
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg")
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 3.8))

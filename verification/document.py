@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
-"""A tiny report document: headings, paragraphs, tables and figures, written as Markdown and
-as one self-contained HTML file (figures embedded as base64 PNG)."""
+"""A tiny report document: headings, paragraphs, tables and figures.
+
+It is written as Markdown and as one self-contained HTML file (figures as base64 PNG).
+"""
 
 from __future__ import annotations
 

@@ -8,7 +8,6 @@ written to ``results.json`` before the figures are drawn, so a failed plot loses
 
 from __future__ import annotations
 
-import json
 import os
 import platform
 import time
@@ -47,9 +46,9 @@ def _pct(x: float | None) -> str:
 
 
 def _plot_cantilever(data: dict[str, Any], root: Path) -> dict[str, Path]:
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg")
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
 
     figs: dict[str, Path] = {}
@@ -123,7 +122,8 @@ def _cantilever_section(doc: Document, data: dict[str, Any], figs: dict[str, Pat
         f"deflection {data['exact']['tip_deflection']:.6f} mm. Errors are relative to it."
     )
     doc.table(
-        ["variant", "sub-blocks", "tip deflection [mm]", "error", "wall time [s]", "pass (|e|<1 %)"],
+        ["variant", "sub-blocks", "tip deflection [mm]", "error", "wall time [s]",
+         "pass (|e|<1 %)"],
         [[r["label"], r["sub_blocks"], f"{r['tip_deflection']:.6f}", _pct(r["relative_error"]),
           f"{r['wall_time_s']:.2f}",
           ("yes" if abs(r["relative_error"]) < 0.01 else "no")

@@ -8,7 +8,7 @@ right-hand side f. The model builds only the terms whose effect the scene calls 
 from __future__ import annotations
 
 from enum import Enum
-from typing import Any, ClassVar
+from typing import Any, ClassVar, override
 
 import numpy as np
 import numpy.typing as npt
@@ -73,6 +73,7 @@ class UFLTermBase(TermBase):
 
         return fem.form(form)
 
+    @override
     def add_matrix(self, A: Any) -> None:
         from dolfinx.fem import petsc as fem_petsc
 

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any, ClassVar, override
 
 import numpy as np
 import numpy.typing as npt
@@ -35,8 +35,10 @@ class BodyForceTerm(UFLTermBase):
         self._unit = self._assemble_local_vector(linear)
         self._factor = load_factor
 
+    @override
     def rhs(self, time: float) -> npt.NDArray[np.float64] | None:
         return self._factor(time) * self._unit
 
+    @override
     def describe(self) -> dict[str, Any]:
         return {"gravity": self.ctx.scene.loading.gravity}

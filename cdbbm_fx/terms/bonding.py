@@ -19,7 +19,7 @@ Stiffness per spring: ``k_n = bonding.stiffness · E · B`` [N/mm], ``k_s = k_n 
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, override
 
 import numpy as np
 import numpy.typing as npt
@@ -81,6 +81,7 @@ class BondingTerm(SpringTermBase):
         super().__init__(ctx, springs)
         self._count = ctx.comm.allreduce(springs.size)
 
+    @override
     def describe(self) -> dict[str, Any]:
         b = self.ctx.scene.bonding
         return {

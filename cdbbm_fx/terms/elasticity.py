@@ -7,7 +7,7 @@ a6) constant in the cell (plane stress or plane strain D).
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, override
 
 import numpy as np
 import numpy.typing as npt
@@ -43,11 +43,13 @@ class ElasticityTerm(UFLTermBase):
         e = _strain(self._state)
         self._energy = self._compile(0.5 * B * ufl.inner(D * e, e) * ufl.dx)
 
+    @override
     def energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
         from dolfinx import fem
 
         self._state.x.array[:] = unknowns
         return float(fem.assemble_scalar(self._energy))
 
+    @override
     def describe(self) -> dict[str, Any]:
         return {"plane": self.ctx.scene.material.plane}

@@ -10,7 +10,7 @@ displacement is prescribed.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any, ClassVar, override
 
 import numpy as np
 import numpy.typing as npt
@@ -64,11 +64,13 @@ class FixedPointTerm(SpringTermBase):
             raise ValueError("the supported boundary has no fixed points: check its facet tag")
         self._count = count
 
+    @override
     def targets(self, time: float) -> npt.NDArray[np.float64] | None:
         if self._prescribed is None:
             return None
         return self._prescribed(self.springs.points, time)
 
+    @override
     def rhs(self, time: float) -> npt.NDArray[np.float64] | None:
         g = self.targets(time)
         if g is None:
@@ -78,5 +80,6 @@ class FixedPointTerm(SpringTermBase):
             self.ctx.num_local_dofs,
         )
 
+    @override
     def describe(self) -> dict[str, Any]:
         return {"points": self._count, "prescribed": self._prescribed is not None}

@@ -8,7 +8,7 @@ Both scale with the load factor λ(t) of the scene (a linear ramp over
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, ClassVar
+from typing import Any, ClassVar, override
 
 import numpy as np
 import numpy.typing as npt
@@ -42,9 +42,9 @@ class TractionTerm(UFLTermBase):
         load_factor: Callable[[float], float],
     ) -> None:
         super().__init__(ctx)
-        import ufl
-        from dolfinx import fem
         from mpi4py import MPI
+
+        import ufl
 
         bnd = ctx.topology.boundary
         ys = bnd.points[bnd.tags == tag][..., 1].ravel()
@@ -66,9 +66,11 @@ class TractionTerm(UFLTermBase):
         self._factor = load_factor
         self._info = {"tag": tag, "total_load": total_load, "distribution": distribution}
 
+    @override
     def rhs(self, time: float) -> npt.NDArray[np.float64] | None:
         return self._factor(time) * self._unit
 
+    @override
     def describe(self) -> dict[str, Any]:
         return dict(self._info)
 
@@ -108,8 +110,10 @@ class PointLoadTerm(TermBase):
         self._factor = load_factor
         self._count = loads.shape[0]
 
+    @override
     def rhs(self, time: float) -> npt.NDArray[np.float64] | None:
         return self._factor(time) * self._unit
 
+    @override
     def describe(self) -> dict[str, Any]:
         return {"points": self._count}

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, override
 
 import numpy as np
 import numpy.typing as npt
@@ -50,10 +50,12 @@ class SpringTermBase(TermBase):
         self.springs = springs
         self._entries: tuple[Any, Any, Any] | None = None
 
+    @override
     def coupled_cells(self) -> npt.NDArray[np.int32]:
         c = self.springs.cells
         return c[c[:, 1] != GROUND]
 
+    @override
     def add_matrix(self, A: Any) -> None:
         if self._entries is None:  # springs of this term never change: build once
             self._entries = create_spring_matrix_entries(
@@ -65,6 +67,7 @@ class SpringTermBase(TermBase):
         """Prescribed ground displacements ``(n, 2)`` [mm] at ``time``, or None."""
         return None
 
+    @override
     def energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
         d = compute_spring_displacements(
             self.springs, self.ctx.topology.centroids, self.ctx.cell_unknowns(unknowns),

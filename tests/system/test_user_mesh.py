@@ -70,7 +70,7 @@ def test_msh_without_the_named_tags_fails_clearly(tempdir, serial_only):
     path = tempdir / "untagged.msh"
     _write_beam_msh(path, tags=False, nx=20, ny=2)
     scene = create_scene("cantilever", {"mesh.type": "file", "mesh.file": str(path)})
-    with pytest.raises(SceneError, match="has no facet physical groups|regions.fixed = 1"):
+    with pytest.raises(SceneError, match=r"has no facet physical groups|regions\.fixed = 1"):
         CDBBMModel(scene)
 
 

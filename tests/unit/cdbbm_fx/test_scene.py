@@ -69,7 +69,7 @@ def test_units_off_by_1000_warn():
 
 
 def test_python_api_validates_too():
-    with pytest.raises(ParameterError, match="material.nu = -0.1 is out of range"):
+    with pytest.raises(ParameterError, match=r"material\.nu = -0\.1 is out of range"):
         Material(nu=-0.1)
 
 
@@ -111,6 +111,6 @@ def test_toml_syntax_error_has_line_number(tmp_path):
 def test_every_parameter_has_unit_and_doc():
     for name, case in CASES.items():
         for key in case.all_keys():
-            section, field = key.split(".")
+            section, _field = key.split(".")
             info = {**getattr(create_scene(name), section).describe()}[key]
             assert info["unit"] and info["doc"], key

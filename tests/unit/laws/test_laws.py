@@ -10,6 +10,8 @@ error of a segment of width h containing a slope jump Δm at relative position �
 ½·Δm·h²·θ(1-θ) ≤ Δm·h²/8, summed over the kinks.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -45,7 +47,7 @@ def law() -> MixedModeLaw:
 def knot_path(knots, n_per_segment=400):
     """Piecewise-linear path through ``knots``, each knot included exactly."""
     pieces = [np.array([knots[0]], dtype=float)]
-    for a, b in zip(knots[:-1], knots[1:], strict=True):
+    for a, b in itertools.pairwise(knots):
         seg = np.linspace(a, b, n_per_segment + 1)[1:]
         seg[-1] = b
         pieces.append(seg)
@@ -423,7 +425,7 @@ def test_pure_mode_fails_at_final_opening(criterion, measure, mode):
         x = -x
     zero = np.zeros_like(x)
     dn, ds = (x, zero) if mode == "normal" else (zero, x)
-    resp, trial = evaluate_cohesive(law, dn, ds, CohesiveState.intact(x.size))
+    _resp, trial = evaluate_cohesive(law, dn, ds, CohesiveState.intact(x.size))
     np.testing.assert_array_equal(trial.failed, [False, False, True, True])
 
 

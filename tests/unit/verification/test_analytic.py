@@ -211,7 +211,7 @@ def test_dcb_end_branch_at_full_separation():
     assert P[first] == pytest.approx(P_end, rel=1e-12)  # = propagation branch at a = 2L
     assert d[-1] == pytest.approx(5.0, rel=1e-14)
     # Timoshenko end branch: shear deformation adds compliance, C_end > C(2L).
-    d_t, P_t, a_t = an.dcb_curve(**p, max_delta=5.0, n=120, end_branch="timoshenko",
+    d_t, P_t, _a_t = an.dcb_curve(**p, max_delta=5.0, n=120, end_branch="timoshenko",
                                  return_crack_length=True)
     c_t = d_t[-1] / P_t[-1]
     expected = 2 * an.timoshenko_tip_deflection(P=1.0, L=p["length"], h=p["h"], E=p["E"],
@@ -457,7 +457,7 @@ def test_mmb_criterion_from_compliance_on_all_branches(c, criterion):
     geo = {"c": c, "L": L, "h": p["h"], "B": p["B"], "E": p["E"]}
     a_c = an.mmb_closure_length(c=c, L=L)
     # A large max_delta runs the path to a ≈ 2L (c > L: it ends at a = 2L).
-    d, P, a = an.mmb_curve(**p, lever_c=c, max_delta=1e3, criterion=criterion, n=300)
+    _d, P, a = an.mmb_curve(**p, lever_c=c, max_delta=1e3, criterion=criterion, n=300)
     assert a[-1] > 0.99 * p["length"]
     prop = a > p["a0"]
     ap, Pp = a[prop], P[prop]

@@ -1,0 +1,352 @@
+# SPDX-License-Identifier: MIT
+r"""Node pairs on the split crack plane and their cohesive and contact springs.
+
+**Pairs** (:func:`locate_node_pairs`). Every displacement node of the lower arm on y = 0
+has a coincident node of the upper arm. Pairs are matched by coordinates on each rank
+(no mesh numbering is assumed); the rank that owns the lower node assembles the pair. The
+global pair count is checked against the number of lower interface nodes.
+
+**Tributary areas** are the consistent nodal weights :math:`A_i = B\int_\Gamma N_i\,ds`,
+assembled by dolfinx over the lower interface facets: for Q1/P1, ``dx/2`` from each
+adjacent edge; for Q2/P2, ``dx/6`` (vertices) and ``4dx/6`` (mid-side nodes), the
+Simpson weights, from each edge. They are assembled separately over the bonded ligament
+(x > a0: cohesive area) and the pre-crack (x < a0: contact area), so the tip pair at
+x = a0 carries half of its weight in each.
+
+**Springs** (:class:`InterfaceSprings`). With the crack plane normal :math:`e_y`, a pair's
+normal and shear openings are :math:`\delta_n = u_y^+ - u_y^-`,
+:math:`\delta_s = u_x^+ - u_x^-` (upper minus lower). The cohesive energy is
+:math:`A\,\phi(\delta_n, \delta_s)` with the shared bilinear law and mixed-mode criterion
+(:func:`cdbbm_fx.laws.evaluate_cohesive`, paper Eqs. 31–36); failed springs keep only the
+compressive normal penalty (the law's ``compression_after_failure``). Pre-cracked area
+carries only the compressive penalty :math:`t_n = K_c\min(\delta_n, 0)`, frictionless. All
+arrays are vectorised over pairs; there is no Python loop per pair.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from cdbbm_fx._compat import import_dolfinx
+from cdbbm_fx.laws import (
+    CohesiveResponse,
+    CohesiveState,
+    MixedModeLaw,
+    dissipated_energy_density,
+    evaluate_cohesive,
+)
+
+from .mesh import LOWER_BONDED, LOWER_CRACKED, UPPER_BONDED, UPPER_CRACKED, SplitMesh
+
+__all__ = [
+    "InterfaceSprings",
+    "NodePairs",
+    "SpringResponse",
+    "compute_tributary_areas",
+    "locate_node_pairs",
+    "match_by_coordinate",
+]
+
+IntArray = npt.NDArray[np.int32]
+FloatArray = npt.NDArray[np.float64]
+
+
+class NodePairs(NamedTuple):
+    """Node pairs assembled on this rank, arrays of shape ``(n,)``.
+
+    Attributes:
+        lower: Local blocked DOF index of the lower-arm node (int32).
+        upper: Local blocked DOF index of the upper-arm node (int32).
+        x: Position of the pair along the crack plane (mm).
+        area_cohesive: Tributary area on the bonded ligament (mm²).
+        area_contact: Tributary area on the pre-crack (mm²).
+        num_global: Number of pairs over all ranks.
+    """
+
+    lower: IntArray
+    upper: IntArray
+    x: FloatArray
+    area_cohesive: FloatArray
+    area_contact: FloatArray
+    num_global: int
+
+
+def match_by_coordinate(
+    x_lower: FloatArray, x_upper: FloatArray, tol: float
+) -> npt.NDArray[np.int64]:
+    """For each lower position, the index of the upper position that coincides with it.
+
+    Args:
+        x_lower: Positions of the lower nodes, shape ``(m,)`` (mm).
+        x_upper: Positions of the upper nodes, shape ``(k,)`` (mm).
+        tol: Largest distance of coincident nodes (mm).
+
+    Returns:
+        Indices into ``x_upper``, shape ``(m,)``; -1 where no upper node lies within
+        ``tol``.
+    """
+    order = np.argsort(x_upper, kind="stable")
+    xs = x_upper[order]
+    if xs.size == 0:
+        return np.full(x_lower.shape, -1, dtype=np.int64)
+    pos = np.clip(np.searchsorted(xs, x_lower), 0, xs.size - 1)
+    left = np.clip(pos - 1, 0, xs.size - 1)
+    best = np.where(np.abs(xs[left] - x_lower) < np.abs(xs[pos] - x_lower), left, pos)
+    out = order[best].astype(np.int64)
+    out[np.abs(xs[best] - x_lower) > tol] = -1
+    return out
+
+
+def compute_tributary_areas(V: Any, split: SplitMesh, thickness: float) -> dict[int, FloatArray]:
+    """Consistent tributary areas ``B∫N_i ds`` per blocked DOF, for each interface tag.
+
+    Args:
+        V: The vector displacement space.
+        split: The split mesh with its facet tags.
+        thickness: Out-of-plane thickness B (mm).
+
+    Returns:
+        ``{tag: area}`` for the four interface tags; each array has one value per local
+        (owned and ghost) DOF block (mm²), zero off that part of the interface.
+    """
+    import_dolfinx()
+    import ufl
+    from dolfinx import fem, la
+
+    v = ufl.TestFunction(V)
+    ds = ufl.Measure("ds", domain=split.msh, subdomain_data=split.facet_tags)
+    out = {}
+    for tag in (LOWER_BONDED, LOWER_CRACKED, UPPER_BONDED, UPPER_CRACKED):
+        form = fem.form(fem.Constant(split.msh, np.float64(thickness)) * v[1] * ds(tag))
+        vec = fem.assemble_vector(form)
+        vec.scatter_reverse(la.InsertMode.add)
+        vec.scatter_forward()
+        out[tag] = vec.array.reshape(-1, 2)[:, 1].copy()
+    return out
+
+
+def locate_node_pairs(V: Any, split: SplitMesh, thickness: float) -> NodePairs:
+    """Find the coincident node pairs of the crack plane and their tributary areas.
+
+    Collective. Pairs are matched by x on each rank among the local interface DOFs of
+    each arm; a pair is kept by the rank that owns its lower node.
+
+    Args:
+        V: The vector displacement space (blocked, block size 2).
+        split: The split mesh.
+        thickness: Out-of-plane thickness B (mm).
+
+    Returns:
+        The pairs assembled on this rank.
+
+    Raises:
+        RuntimeError: If an owned lower node has no coincident upper node on this rank,
+            or the global pair count differs from the number of lower interface nodes.
+    """
+    import_dolfinx()
+    from dolfinx import fem
+
+    msh, tags = split.msh, split.facet_tags
+    fdim = msh.topology.dim - 1
+    lower_facets = tags.indices[np.isin(tags.values, (LOWER_BONDED, LOWER_CRACKED))]
+    upper_facets = tags.indices[np.isin(tags.values, (UPPER_BONDED, UPPER_CRACKED))]
+    lower = fem.locate_dofs_topological(V, fdim, lower_facets)
+    upper = fem.locate_dofs_topological(V, fdim, upper_facets)
+    coords = V.tabulate_dof_coordinates()
+    match = match_by_coordinate(coords[lower, 0], coords[upper, 0], split.tolerance)
+    n_owned = V.dofmap.index_map.size_local
+    owned = lower < n_owned
+    if np.any(owned & (match < 0)):
+        bad = coords[lower[owned & (match < 0)][0], :2]
+        raise RuntimeError(
+            f"rank {msh.comm.rank}: the interface node at {bad} of the lower arm has no "
+            "coincident upper node on this rank (the split mesh or its partition is wrong)"
+        )
+    keep = owned & (match >= 0)
+    lo = lower[keep].astype(np.int32)
+    up = upper[match[keep]].astype(np.int32)
+    if np.any(np.abs(coords[lo, 1]) > split.tolerance) or np.any(
+        np.abs(coords[up, :2] - coords[lo, :2]) > split.tolerance
+    ):
+        raise RuntimeError("node pairs must coincide on y = 0")
+    areas = compute_tributary_areas(V, split, thickness)
+    num_global = msh.comm.allreduce(int(lo.size))
+    expected = msh.comm.allreduce(int(np.count_nonzero(owned)))
+    if num_global != expected:
+        raise RuntimeError(
+            f"found {num_global} node pairs for {expected} lower interface nodes"
+        )
+    return NodePairs(
+        lower=lo,
+        upper=up,
+        x=coords[lo, 0].copy(),
+        area_cohesive=areas[LOWER_BONDED][lo],
+        area_contact=areas[LOWER_CRACKED][lo],
+        num_global=int(num_global),
+    )
+
+
+class SpringResponse(NamedTuple):
+    """Forces, stiffnesses and trial history of all springs for one displacement.
+
+    Per-pair stiffnesses already include the tributary area (N/mm) and, for pairs with
+    pre-cracked area, the closed contact penalty.
+
+    Attributes:
+        force_value: Internal force entries (N) at :attr:`InterfaceSprings.force_index`,
+            shape ``(4 n,)``.
+        normal_tangent: Consistent normal stiffness per pair (N/mm), shape ``(n,)``.
+        shear_tangent: Consistent shear stiffness per pair (N/mm), shape ``(n,)``.
+        normal_secant: Secant normal stiffness per pair (N/mm), shape ``(n,)``.
+        shear_secant: Secant shear stiffness per pair (N/mm), shape ``(n,)``.
+        trial: Trial history of the cohesive springs.
+        cohesive: Response of the cohesive springs (per area).
+        loading: Cohesive springs loading on a softening branch (tangent ≠ secant).
+        stored_energy: Elastic energy stored in the springs on this rank (N·mm).
+    """
+
+    force_value: FloatArray
+    normal_tangent: FloatArray
+    shear_tangent: FloatArray
+    normal_secant: FloatArray
+    shear_secant: FloatArray
+    trial: CohesiveState
+    cohesive: CohesiveResponse
+    loading: npt.NDArray[np.bool_]
+    stored_energy: float
+
+
+class InterfaceSprings:
+    """Cohesive and contact springs of the node pairs assembled on this rank.
+
+    Args:
+        pairs: The node pairs.
+        law: The interface law per unit area (shared with the CDBBM).
+        contact_stiffness: Compressive penalty per area on pre-cracked area (N/mm³).
+    """
+
+    def __init__(self, pairs: NodePairs, law: MixedModeLaw, contact_stiffness: float) -> None:
+        self.pairs = pairs
+        self.law = law
+        self.contact_stiffness = float(contact_stiffness)
+        self.cohesive = np.flatnonzero(pairs.area_cohesive > 0.0).astype(np.int32)
+        self.contact = np.flatnonzero(pairs.area_contact > 0.0).astype(np.int32)
+        lo, up = pairs.lower.astype(np.int32), pairs.upper.astype(np.int32)
+        lx, ly, ux, uy = 2 * lo, 2 * lo + 1, 2 * up, 2 * up + 1
+        self._dofs = (lx, ly, ux, uy)
+        # Force entries: [upper y, lower y, upper x, lower x] per pair.
+        self.force_index = np.concatenate([uy, ly, ux, lx]).astype(np.int32)
+        # Stiffness entries: 2×2 blocks [[k, -k], [-k, k]] on (lower, upper), y then x.
+        self.rows = np.concatenate([ly, ly, uy, uy, lx, lx, ux, ux]).astype(np.int32)
+        self.cols = np.concatenate([ly, uy, ly, uy, lx, ux, lx, ux]).astype(np.int32)
+
+    @property
+    def size(self) -> int:
+        """Number of pairs on this rank."""
+        return int(self.pairs.lower.size)
+
+    def initial_state(self) -> CohesiveState:
+        """Virgin history of the cohesive springs on this rank."""
+        return CohesiveState.intact(int(self.cohesive.size))
+
+    def openings(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Normal and shear openings of all pairs (mm).
+
+        Args:
+            u: Local (owned and ghost) unrolled displacement array (mm).
+
+        Returns:
+            ``(delta_n, delta_s)``, shape ``(n,)``: upper minus lower, y and x.
+        """
+        lx, ly, ux, uy = self._dofs
+        return u[uy] - u[ly], u[ux] - u[lx]
+
+    def evaluate(self, u: FloatArray, state: CohesiveState) -> SpringResponse:
+        """Forces and stiffnesses for displacement ``u`` from the converged history ``state``.
+
+        Args:
+            u: Local unrolled displacement array (mm).
+            state: Last converged history of the cohesive springs (not modified).
+
+        Returns:
+            The response.
+        """
+        dn, ds = self.openings(u)
+        n = self.size
+        area = self.pairs.area_cohesive
+        c = self.cohesive
+        resp, trial = evaluate_cohesive(self.law, dn[c], ds[c], state)
+        loading = (resp.normal_tangent != resp.normal_secant) | (
+            resp.shear_tangent != resp.shear_secant)
+        fn, fs = np.zeros(n), np.zeros(n)
+        kn_t, ks_t, kn_s, ks_s = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        fn[c] = area[c] * resp.normal_traction
+        fs[c] = area[c] * resp.shear_traction
+        kn_t[c] = area[c] * resp.normal_tangent
+        ks_t[c] = area[c] * resp.shear_tangent
+        kn_s[c] = area[c] * resp.normal_secant
+        ks_s[c] = area[c] * resp.shear_secant
+        energy = 0.5 * float(np.sum(area[c] * (resp.normal_traction * dn[c]
+                                              + resp.shear_traction * ds[c])))
+        # Pre-cracked area: frictionless compressive penalty only.
+        k = self.contact
+        closed = dn[k] < 0.0
+        ac = np.where(closed, self.pairs.area_contact[k] * self.contact_stiffness, 0.0)
+        fn[k] += ac * dn[k]
+        kn_t[k] += ac
+        kn_s[k] += ac
+        energy += 0.5 * float(np.sum(ac * dn[k] ** 2))
+        return SpringResponse(
+            force_value=np.concatenate([fn, -fn, fs, -fs]),
+            normal_tangent=kn_t,
+            shear_tangent=ks_t,
+            normal_secant=kn_s,
+            shear_secant=ks_s,
+            trial=trial,
+            cohesive=resp,
+            loading=loading,
+            stored_energy=energy,
+        )
+
+    def stiffness_values(
+        self, resp: SpringResponse, secant: npt.NDArray[np.bool_] | None = None
+    ) -> FloatArray:
+        """Stiffness entries at (:attr:`rows`, :attr:`cols`) (N/mm), shape ``(8 n,)``.
+
+        Args:
+            resp: The response at the current displacement.
+            secant: Mask over pairs that use the secant instead of the consistent tangent
+                (the fallback for springs that flip between loading and unloading), or
+                None for the consistent tangent everywhere.
+
+        Returns:
+            The values.
+        """
+        kn, ks = resp.normal_tangent, resp.shear_tangent
+        if secant is not None:
+            kn = np.where(secant, resp.normal_secant, kn)
+            ks = np.where(secant, resp.shear_secant, ks)
+        return np.concatenate([kn, -kn, -kn, kn, ks, -ks, -ks, ks])
+
+    def pair_mask(self, cohesive_mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+        """Lift a mask over cohesive springs to a mask over all pairs."""
+        out = np.zeros(self.size, dtype=np.bool_)
+        out[self.cohesive] = cohesive_mask
+        return out
+
+    def dissipated_energy(self, state: CohesiveState) -> float:
+        """Energy dissipated by the cohesive springs on this rank (N·mm)."""
+        area = self.pairs.area_cohesive[self.cohesive]
+        return float(np.sum(area * dissipated_energy_density(self.law, state)))
+
+    def crack_tip(self, state: CohesiveState, a0: float) -> float:
+        """Furthest failed pair on this rank, at least ``a0`` (mm from x = 0)."""
+        x = self.pairs.x[self.cohesive][state.failed]
+        return float(max(a0, float(x.max()) if x.size else a0))
+
+    def failed_count(self, state: CohesiveState) -> int:
+        """Number of failed cohesive springs on this rank."""
+        return int(np.count_nonzero(state.failed))
