@@ -23,13 +23,17 @@ __all__ = [
     "CONTINUUM",
     "FIXED",
     "FRACTURE",
+    "FRACTURE_FACETS",
     "LOADED",
+    "PRECRACK",
     "MeshData",
     "create_mesh",
 ]
 
 FIXED = 1
 LOADED = 2
+FRACTURE_FACETS = 3
+PRECRACK = 4
 CONTINUUM = 1
 FRACTURE = 2
 
@@ -41,8 +45,11 @@ class MeshData(NamedTuple):
         msh: The dolfinx mesh (2D, quadrilateral or triangular cells).
         cell_tags: Region tags of cells (C/D), or None when the mesh has none.
         facet_tags: Region tags of boundary facets.
-        fixed_tag: Facet tag value of the supported boundary.
-        loaded_tag: Facet tag value of the loaded boundary.
+        fixed_tag: Facet tag value of the supported boundary (-1: none).
+        loaded_tag: Facet tag value of the loaded boundary (-1: none).
+        fracture_facet_tag: Facet tag of potential-fracture interfaces (-1: none).
+        precrack_tag: Facet tag of pre-cracked interfaces (-1: none).
+        fracture_cell_tag: Cell tag of the potential-fracture region D (-1: none).
     """
 
     msh: Any
@@ -50,6 +57,9 @@ class MeshData(NamedTuple):
     facet_tags: Any
     fixed_tag: int
     loaded_tag: int
+    fracture_facet_tag: int = -1
+    precrack_tag: int = -1
+    fracture_cell_tag: int = -1
 
 
 def _hash_unit(points: npt.NDArray[np.float64], seed: int) -> npt.NDArray[np.float64]:
@@ -74,9 +84,9 @@ def create_mesh(scene: Scene, comm: Any) -> MeshData:
     """
     if scene.mesh.type == "file":
         return _read_msh(scene, comm)
-    if scene.case != "cantilever":
-        raise SceneError(f"case {scene.case}: {scene.definition.available}")
-    return _cantilever_mesh(scene, comm)
+    if scene.case == "cantilever":
+        return _cantilever_mesh(scene, comm)
+    return _specimen_mesh(scene, comm)
 
 
 def _cantilever_mesh(scene: Scene, comm: Any) -> MeshData:
@@ -129,6 +139,43 @@ def _cantilever_mesh(scene: Scene, comm: Any) -> MeshData:
     return MeshData(msh, cell_tags, facet_tags, FIXED, LOADED)
 
 
+def _specimen_mesh(scene: Scene, comm: Any) -> MeshData:
+    """DCB/ENF/MMB specimen: [0, 2L] × [−h, h], crack plane y = 0, pre-crack x < a0.
+
+    Interior facets on the crack plane are tagged :data:`PRECRACK` (midpoint x < a0) or
+    :data:`FRACTURE_FACETS` (the potential-fracture interfaces: the D-domain of the built-in
+    specimens is the layer of interfaces on the crack plane).
+    """
+    import_dolfinx()
+    from dolfinx import mesh as dmesh
+
+    g, m = scene.geometry, scene.mesh
+    length, h = g.length, g.half_height
+    nx = max(1, round(length / m.dx))
+    ny = max(2, round(2.0 * h / m.dy))
+    if ny % 2:
+        raise SceneError(
+            f"mesh.dy = {m.dy:g}: the specimen height 2h = {2 * h:g} mm must hold an even "
+            f"number of sub-block rows so that the crack plane y = 0 is a row boundary"
+        )
+    if m.type not in ("rect", "triangle"):
+        raise SceneError(f"mesh.type = {m.type!r}: fracture specimens support rect or triangle")
+    cell_type = dmesh.CellType.triangle if m.type == "triangle" else dmesh.CellType.quadrilateral
+    msh = dmesh.create_rectangle(
+        comm, [np.array([0.0, -h]), np.array([length, h])], [nx, ny], cell_type=cell_type,
+        ghost_mode=dmesh.GhostMode.shared_facet,
+    )
+    fdim = msh.topology.dim - 1
+    msh.topology.create_connectivity(fdim, msh.topology.dim)
+    tol = 1e-9 * length
+    plane = dmesh.locate_entities(msh, fdim, lambda p: np.abs(p[1]) < tol)
+    mid = dmesh.compute_midpoints(msh, fdim, plane)
+    values = np.where(mid[:, 0] < g.a0, PRECRACK, FRACTURE_FACETS).astype(np.int32)
+    order = np.argsort(plane)
+    facet_tags = dmesh.meshtags(msh, fdim, plane[order].astype(np.int32), values[order])
+    return MeshData(msh, None, facet_tags, -1, -1, FRACTURE_FACETS, PRECRACK, -1)
+
+
 def _read_msh(scene: Scene, comm: Any) -> MeshData:
     import_dolfinx()
     from dolfinx.io import gmsh as dgmsh
@@ -157,4 +204,8 @@ def _read_msh(scene: Scene, comm: Any) -> MeshData:
                 f"regions.{name} = {tag}: no facet of {path} carries this physical tag "
                 f"(facet tags present: {present})"
             )
-    return MeshData(msh, data.cell_tags, facet_tags, scene.regions.fixed, scene.regions.loaded)
+    r = scene.regions
+    return MeshData(
+        msh, data.cell_tags, facet_tags, r.fixed, r.loaded, r.fracture_facets, r.precrack,
+        r.fracture,
+    )

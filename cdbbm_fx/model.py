@@ -21,10 +21,12 @@ import numpy.typing as npt
 from ._compat import import_dolfinx, versions
 from ._mpi import allreduce_array
 from .context import SubBlockContext, create_context
+from .crack_growth import CrackStepState, QuasiStaticCrackStepper
 from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
 from .scene import Scene, SceneError
+from .specimens import FractureSpecimen, create_dcb
 from .stepping import DDAStepper, StepState, solve_static
 from .system import SubBlockSystem, TermTimer
 from .terms import (
@@ -33,6 +35,7 @@ from .terms import (
     ElasticityTerm,
     FixedPointTerm,
     InertiaTerm,
+    Operator,
     PointLoadTerm,
     TermBase,
     TractionTerm,
@@ -40,7 +43,24 @@ from .terms import (
 )
 from .terms.fixed_points import create_fixed_points
 
-__all__ = ["HISTORY_COLUMNS", "CDBBMModel", "RunResult", "run_scene"]
+__all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult", "run_scene"]
+
+FRACTURE_COLUMNS = (
+    "step",
+    "time",
+    "delta",
+    "load",
+    "crack_length",
+    "damaged_springs",
+    "failed_springs",
+    "iterations",
+    "cuts",
+    "external_work",
+    "elastic_energy",
+    "kinetic_energy",
+    "dissipated_energy",
+    "energy_residual",
+)
 
 HISTORY_COLUMNS = (
     "step",
@@ -110,7 +130,12 @@ class CDBBMModel:
         self.timer.add("setup:mesh", time.perf_counter() - t0)
         t0 = time.perf_counter()
         self.load_factor = _load_factor(scene)
-        self.terms = self._create_terms()
+        self.specimen: FractureSpecimen | None = None
+        if scene.case == "cantilever":
+            self.terms = self._create_terms()
+        else:
+            self.specimen = create_dcb(self.ctx)
+            self.terms = self.specimen.terms
         self.timer.add("setup:terms", time.perf_counter() - t0)
         self.system = SubBlockSystem(self.ctx, self.terms, self.timer)
 
@@ -194,9 +219,12 @@ class CDBBMModel:
     def run(self, out_dir: Path | None = None, *, progress: bool = False) -> RunResult:
         """Run the scene; write ``history.csv``, ``summary.json`` (and ``deflection.csv``).
 
+        Rows are streamed as steps are accepted; SIGINT/SIGTERM stop the run with
+        ``status: "interrupted"`` and every completed step on disk.
+
         Args:
             out_dir: Output folder (created); None writes nothing.
-            progress: Print a line per step with an ETA on rank 0 (dynamic runs).
+            progress: Print a line per step with an ETA on rank 0 (stepped runs).
 
         Returns:
             The run's summary, history and deflection line.
@@ -206,18 +234,15 @@ class CDBBMModel:
         t_start = time.perf_counter()
         if out_dir is not None and rank0:
             out_dir.mkdir(parents=True, exist_ok=True)
-        root, tip = self._beam_line()
-        tip_probe = PointDisplacement(self.ctx, tip[None, :])
+        plan = _FracturePlan(self) if self.specimen is not None else _BeamPlan(self)
         writer = HistoryWriter(
-            out_dir / "history.csv" if (out_dir is not None and rank0) else None,
-            HISTORY_COLUMNS,
+            out_dir / "history.csv" if (out_dir is not None and rank0) else None, plan.columns
         )
         summary = self._summary_head()
         summary["status"] = "running"
         if out_dir is not None and rank0:
             write_json_atomic(out_dir / "summary.json", summary)
         result = RunResult(summary)
-        tip_load = scene.loading.tip_load
         fields = None
         if out_dir is not None and scene.output.fields:
             from .fields import FieldWriter
@@ -225,70 +250,45 @@ class CDBBMModel:
             comm.Barrier()  # the folder exists before every rank opens the file
             fields = FieldWriter(self.ctx, out_dir / "fields.xdmf")
 
-        def on_step(state: StepState) -> None:
-            v_tip = float(tip_probe.compute(state.unknowns)[0, 1])
-            row = {
-                "step": state.step,
-                "time": state.time,
-                "delta": v_tip,
-                "load": tip_load * self.load_factor(state.time),
-                "external_work": state.external_work,
-                "elastic_energy": state.elastic_energy,
-                "kinetic_energy": state.kinetic_energy,
-                "damped_energy": state.external_work - state.elastic_energy
-                - state.kinetic_energy,
-            }
-            if not all(math.isfinite(float(v)) for v in row.values()):
-                raise FloatingPointError(f"step {state.step}: non-finite value in {row}")
+        def on_step(state: Any) -> None:
+            row = plan.record(state)
+            bad = [k for k, v in row.items() if not math.isfinite(float(v))]
+            if bad:
+                raise FloatingPointError(f"step {state.step}: non-finite {', '.join(bad)}")
             result.history.append(row)
+            result.unknowns = state.unknowns
             if state.step % scene.output.every == 0:
                 writer.append(row)
                 if fields is not None:
                     fields.write(state.unknowns, state.time)
-            if progress and rank0 and stepper is not None:
+            if progress and rank0 and plan.num_steps > 1:
                 elapsed = time.perf_counter() - t_start
-                eta = elapsed / state.step * (stepper.num_steps - state.step)
-                print(f"  step {state.step}/{stepper.num_steps} t={state.time:.4g} ms "
-                      f"delta={v_tip:.6g} mm  ETA {eta:.1f} s", flush=True)
+                eta = elapsed / state.step * max(0, plan.num_steps - state.step)
+                print(f"  step {state.step}/{plan.num_steps} t={state.time:.4g} ms "
+                      f"delta={row['delta']:.6g} mm load={row['load']:.5g} N  "
+                      f"ETA {eta:.1f} s", flush=True)
 
         status = "completed"
-        stepper: DDAStepper | None = None
         previous = signal.getsignal(signal.SIGTERM)
 
         def _terminate(signum: int, frame: Any) -> None:
             raise _Interrupted()
 
-        if rank0 or comm.size == 1:
-            signal.signal(signal.SIGTERM, _terminate)
-        final: StepState | None = None
+        signal.signal(signal.SIGTERM, _terminate)
         try:
-            s = scene.solver
-            if scene.effects.inertia:
-                stepper = DDAStepper(
-                    self.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
-                    prefix=s.petsc_prefix, lu_package=s.lu_package, timer=self.timer,
-                )
-                final = stepper.run(on_step)
-            else:
-                final = solve_static(
-                    self.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
-                    timer=self.timer,
-                )
-                on_step(final)
+            plan.execute(on_step)
         except (KeyboardInterrupt, _Interrupted):
             status = "interrupted"
         except Exception as err:
-            status = "failed"
             summary["error"] = f"{type(err).__name__}: {err}"
-            self._finish(summary, result, final, root, tip, status, out_dir, t_start)
-            writer.close()
+            self._finish(plan, summary, result, "failed", out_dir, t_start)
             raise
         finally:
             signal.signal(signal.SIGTERM, previous)
             writer.close()
             if fields is not None:
                 fields.close()
-        self._finish(summary, result, final, root, tip, status, out_dir, t_start)
+        self._finish(plan, summary, result, status, out_dir, t_start)
         return result
 
     def _summary_head(self) -> dict[str, Any]:
@@ -309,11 +309,9 @@ class CDBBMModel:
 
     def _finish(
         self,
+        plan: _PlanBase,
         summary: dict[str, Any],
         result: RunResult,
-        final: StepState | None,
-        root: npt.NDArray[np.float64],
-        tip: npt.NDArray[np.float64],
         status: str,
         out_dir: Path | None,
         t_start: float,
@@ -325,22 +323,14 @@ class CDBBMModel:
         summary["peak_load"] = max((abs(r["load"]) for r in hist), default=0.0)
         if hist:
             summary["final"] = dict(hist[-1])
-            summary["tip_deflection"] = hist[-1]["delta"]
-        if final is not None:
-            result.unknowns = final.unknowns
-            energies = {
-                t.name: self.comm.allreduce(t.energy(final.unknowns, final.time))
+        if result.unknowns is not None and hist:
+            t_last = hist[-1]["time"]
+            summary["strain_energy_by_term"] = {
+                t.name: self.comm.allreduce(t.energy(result.unknowns, t_last))
                 for t in self.terms
-                if t.operator.value == "stiffness"
+                if t.operator is Operator.STIFFNESS
             }
-            summary["strain_energy_by_term"] = energies
-            npts = self.scene.output.deflection_points
-            xs = np.linspace(0.0, 1.0, npts)[:, None] * (tip - root)[None, :] + root[None, :]
-            line = PointDisplacement(self.ctx, xs).compute(final.unknowns)
-            result.deflection = np.column_stack([xs[:, 0], line[:, 1]])
-            if out_dir is not None and rank0:
-                write_csv(out_dir / "deflection.csv", ("x", "v"), result.deflection.tolist())
-        summary.update(self._reference(summary.get("tip_deflection")))
+        plan.finish(summary, result, out_dir)
         timings = self.timer.max_over_ranks(self.comm)
         summary["wall_time_s"] = time.perf_counter() - t_start + sum(
             v for k, v in timings.items() if k.startswith("setup:")
@@ -372,6 +362,174 @@ class CDBBMModel:
                 "relative_error": (tip - exact) / exact if exact else None,
             }
         }
+
+
+class _PlanBase:
+    """How one kind of case is stepped, measured and summarised."""
+
+    columns: tuple[str, ...] = ()
+    num_steps: int = 1
+
+    def __init__(self, model: CDBBMModel) -> None:
+        self.model = model
+
+    def execute(self, on_step: Callable[[Any], None]) -> None:
+        raise NotImplementedError
+
+    def record(self, state: Any) -> dict[str, float]:
+        raise NotImplementedError
+
+    def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
+        """Add case-specific results to the summary (collective)."""
+
+
+class _BeamPlan(_PlanBase):
+    """Cantilever: a static solve, or DDA steps when the scene has inertia."""
+
+    columns = HISTORY_COLUMNS
+
+    def __init__(self, model: CDBBMModel) -> None:
+        super().__init__(model)
+        self.root, self.tip = model._beam_line()
+        self.tip_probe = PointDisplacement(model.ctx, self.tip[None, :])
+
+    def execute(self, on_step: Callable[[Any], None]) -> None:
+        m, s = self.model, self.model.scene.solver
+        if m.scene.effects.inertia:
+            stepper = DDAStepper(
+                m.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
+                prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
+            )
+            self.num_steps = stepper.num_steps
+            stepper.run(on_step)
+        else:
+            on_step(solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
+                                 timer=m.timer))
+
+    def record(self, state: StepState) -> dict[str, float]:
+        m = self.model
+        return {
+            "step": state.step,
+            "time": state.time,
+            "delta": float(self.tip_probe.compute(state.unknowns)[0, 1]),
+            "load": m.scene.loading.tip_load * m.load_factor(state.time),
+            "external_work": state.external_work,
+            "elastic_energy": state.elastic_energy,
+            "kinetic_energy": state.kinetic_energy,
+            "damped_energy": state.external_work - state.elastic_energy - state.kinetic_energy,
+        }
+
+    def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
+        m = self.model
+        if result.history:
+            summary["tip_deflection"] = result.history[-1]["delta"]
+        if result.unknowns is not None:
+            npts = m.scene.output.deflection_points
+            root, tip = self.root, self.tip
+            xs = np.linspace(0.0, 1.0, npts)[:, None] * (tip - root)[None, :] + root[None, :]
+            line = PointDisplacement(m.ctx, xs).compute(result.unknowns)
+            result.deflection = np.column_stack([xs[:, 0], line[:, 1]])
+            if out_dir is not None and m.comm.rank == 0:
+                write_csv(out_dir / "deflection.csv", ("x", "v"), result.deflection.tolist())
+        summary.update(m._reference(summary.get("tip_deflection")))
+
+
+class _FracturePlan(_PlanBase):
+    """Fracture specimens: displacement-controlled quasi-static crack growth."""
+
+    columns = FRACTURE_COLUMNS
+
+    def __init__(self, model: CDBBMModel) -> None:
+        super().__init__(model)
+        scene = model.scene
+        if scene.effects.inertia:
+            raise SceneError(
+                f"case {scene.case}: dynamic crack growth (effects.inertia = true) is not "
+                "implemented yet; the quasi-static secant solver runs with inertia off"
+            )
+        t_end = scene.loading.max_delta / scene.loading.rate
+        self.times = np.linspace(0.0, t_end, scene.loading.steps + 1)[1:]
+        self.num_steps = len(self.times)
+        self.work = 0.0
+        self.previous = (0.0, 0.0)  # (prescribed opening, load)
+        self.stepper: QuasiStaticCrackStepper | None = None
+        self.max_residual = 0.0
+
+    def execute(self, on_step: Callable[[Any], None]) -> None:
+        m, s = self.model, self.model.scene.solver
+        spec = m.specimen
+        assert spec is not None
+        if spec.cohesive is None:  # no cohesive springs: linear, one solve per step
+            raise SceneError(f"case {m.scene.case}: effects.cohesive = false is not supported "
+                             "by the fracture solver yet")
+        self.stepper = QuasiStaticCrackStepper(
+            m.system, spec.cohesive, times=self.times, max_iterations=s.max_iterations,
+            tolerance=s.tolerance, max_cuts=s.max_cuts, method=s.nonlinear,
+            prefix=s.petsc_prefix,
+            lu_package=s.lu_package, timer=m.timer,
+        )
+        self.stepper.run(on_step)
+
+    def record(self, state: CrackStepState) -> dict[str, float]:
+        m = self.model
+        spec = m.specimen
+        assert spec is not None and spec.cohesive is not None
+        t = state.time
+        load = spec.load(state.unknowns, t)
+        opening = m.scene.loading.rate * t  # prescribed opening of the load points
+        d_prev, p_prev = self.previous
+        self.work += 0.5 * (load + p_prev) * (opening - d_prev)
+        self.previous = (opening, load)
+        elastic = sum(
+            m.comm.allreduce(term.energy(state.unknowns, t))
+            for term in m.terms
+            if term.operator is Operator.STIFFNESS
+        )
+        dissipated = spec.cohesive.dissipated_energy()
+        damaged, failed = spec.cohesive.counts()
+        residual = self.work - elastic - dissipated
+        scale = max(abs(self.work), 1e-300)
+        self.max_residual = max(self.max_residual, abs(residual) / scale)
+        return {
+            "step": state.step,
+            "time": t,
+            "delta": spec.delta(state.unknowns),
+            "load": load,
+            "crack_length": spec.cohesive.crack_tip_x(spec.a0),
+            "damaged_springs": damaged,
+            "failed_springs": failed,
+            "iterations": state.iterations,
+            "cuts": state.cuts,
+            "external_work": self.work,
+            "elastic_energy": elastic,
+            "kinetic_energy": 0.0,
+            "dissipated_energy": dissipated,
+            "energy_residual": residual,
+        }
+
+    def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
+        spec, hist = self.model.specimen, result.history
+        assert spec is not None
+        if hist:
+            last = hist[-1]
+            summary["crack_length"] = last["crack_length"]
+            summary["dissipated_energy"] = last["dissipated_energy"]
+            advance = last["crack_length"] - spec.a0
+            B, Gc = self.model.scene.geometry.thickness, self.model.scene.cohesive.G_Ic
+            summary["dissipation_check"] = {
+                "crack_advance": advance,
+                "G_Ic_B_advance": Gc * B * advance,
+                "ratio": last["dissipated_energy"] / (Gc * B * advance) if advance > 0 else None,
+            }
+            summary["max_energy_residual"] = self.max_residual
+        if self.stepper is not None:
+            summary["nonlinear_iterations"] = self.stepper.total_iterations
+            summary["step_cuts"] = self.stepper.total_cuts
+            summary["secant_fallbacks"] = self.stepper.fallbacks
+            if self.stepper.solver is not None:
+                summary["factorizations"] = self.stepper.solver.factorizations
+                summary["linear_solves"] = self.stepper.solver.solves
+                summary["krylov_iterations"] = self.stepper.solver.krylov_iterations
 
 
 def run_scene(scene: Scene, out_dir: Path | None = None, *, progress: bool = False) -> RunResult:

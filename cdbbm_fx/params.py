@@ -258,7 +258,14 @@ class Regions(SectionBase):
     fixed: int = param(1, "-", "facet tag of the supported (clamped) boundary", low=-1)
     loaded: int = param(2, "-", "facet tag of the loaded boundary", low=-1)
     continuum: int = param(-1, "-", "cell tag of the continuum region C (-1: all cells)", low=-1)
-    fracture: int = param(-1, "-", "cell tag of the potential-fracture region D", low=-1)
+    fracture: int = param(
+        -1, "-", "cell tag of the potential-fracture region D (every interface inside it is "
+        "cohesive)", low=-1,
+    )
+    fracture_facets: int = param(
+        -1, "-", "facet tag of potential-fracture interfaces (a crack path), -1: none", low=-1
+    )
+    precrack: int = param(-1, "-", "facet tag of pre-cracked interfaces (no spring)", low=-1)
 
 
 @dataclass(frozen=True)
@@ -302,6 +309,17 @@ class Cohesive(SectionBase):
         "quadratic", "-", "mixed-mode failure criterion (power 2 or 1)",
         choices=("quadratic", "linear"),
     )
+    layout: str = param(
+        "midpoint", "-", "cohesive springs per interface: midpoint (one, tributary length = "
+        "edge) or vertex (the paper's Fig. 3: one at each end, half the edge each)",
+        choices=("midpoint", "vertex"),
+    )
+    normal_stiffness: float = param(
+        0.0, "N/mm^3", "initial normal stiffness per area K_n0; 0: Eq. 32, E / dy", low=0.0
+    )
+    shear_stiffness: float = param(
+        0.0, "N/mm^3", "initial shear stiffness per area K_s0; 0: Eq. 32, G / dy", low=0.0
+    )
 
 
 @dataclass(frozen=True)
@@ -337,6 +355,10 @@ class Loading(SectionBase):
     )
     rate: float = param(1.0e-3, "mm/ms", "displacement loading rate", low=0, low_open=True)
     max_delta: float = param(1.5, "mm", "final load-point quantity Δ", low=0, low_open=True)
+    steps: int = param(
+        300, "-", "quasi-static runs: number of equal steps of the prescribed displacement",
+        low=1,
+    )
 
 
 @dataclass(frozen=True)
@@ -382,6 +404,20 @@ class Solver(SectionBase):
         choices=("mumps", "superlu_dist", "petsc"),
     )
     petsc_prefix: str = param("cdbbm_", "-", "PETSc options prefix of the linear solver")
+    nonlinear: str = param(
+        "newton", "-", "quasi-static crack growth: newton (consistent tangent, line search, "
+        "falls back to the secant iteration when it fails) or secant (monotone secant only)",
+        choices=("newton", "secant"),
+    )
+    max_iterations: int = param(
+        40, "-", "quasi-static crack growth: iterations per step before a step cut", low=1
+    )
+    tolerance: float = param(
+        1.0e-6, "-", "secant iteration (and Newton's fallback): converged when no spring's "
+        "secant stiffness changes by more than this fraction of its initial value",
+        low=0, low_open=True, high=0.1,
+    )
+    max_cuts: int = param(8, "-", "step halvings allowed per step before the run stops", low=0)
 
 
 @dataclass(frozen=True)

@@ -121,9 +121,11 @@ _FRACTURE = (
     "effects.cohesive",
     "loading.rate",
     "loading.max_delta",
+    "loading.steps",
+    "supports.stiffness",
 )
 
-_NEEDS_COHESIVE = "needs the cohesive-spring module (issue #3), which has not landed yet"
+_NEEDS_CONTACT = "needs contact on crack faces (issue #4), which has not landed yet"
 
 CASES: dict[str, CaseDefinition] = {
     "cantilever": CaseDefinition(
@@ -168,8 +170,8 @@ CASES: dict[str, CaseDefinition] = {
             "effects.cohesive": True,
             "loading.rate": 1.0e-3,
             "loading.max_delta": 1.5,
+            "loading.steps": 150,
         },
-        available=_NEEDS_COHESIVE,
     ),
     "enf": CaseDefinition(
         name="enf",
@@ -193,7 +195,7 @@ CASES: dict[str, CaseDefinition] = {
             "loading.rate": 1.0e-3,
             "loading.max_delta": 1.2,
         },
-        available=_NEEDS_COHESIVE,
+        available=_NEEDS_CONTACT,
     ),
     "mmb": CaseDefinition(
         name="mmb",
@@ -218,7 +220,7 @@ CASES: dict[str, CaseDefinition] = {
             "loading.rate": 1.0e-3,
             "loading.max_delta": 1.0,
         },
-        available=_NEEDS_COHESIVE,
+        available=_NEEDS_CONTACT,
     ),
 }
 

@@ -19,7 +19,7 @@ import numpy as np
 from .context import SubBlockContext
 from .terms.base import Operator, TermBase, UFLTermBase
 
-__all__ = ["LinearSolver", "SubBlockSystem", "TermTimer"]
+__all__ = ["ExtendedResidual", "LinearSolver", "ReusedFactorSolver", "SubBlockSystem", "TermTimer"]
 
 
 class TermTimer:
@@ -232,3 +232,85 @@ class LinearSolver:
     def destroy(self) -> None:
         """Free the KSP."""
         self.ksp.destroy()
+
+
+class ReusedFactorSolver:
+    """Solve with a changing operator, reusing the LU factorization of an earlier one.
+
+    The operator of crack growth differs from the last factorized one only in the few
+    springs whose state changed since: a low-rank change. GMRES preconditioned by the old
+    LU converges in at most (rank of the change + 1) iterations; when it needs more than
+    ``max_krylov`` iterations (or fails), the current operator is factorized instead.
+
+    Args:
+        comm: Communicator.
+        prefix: PETSc options prefix.
+        lu_package: Direct solver package.
+        max_krylov: GMRES iterations above which the operator is refactorized.
+        rtol: GMRES relative tolerance.
+    """
+
+    def __init__(
+        self, comm: Any, *, prefix: str, lu_package: str, max_krylov: int = 25,
+        rtol: float = 1e-12,
+    ) -> None:
+        from petsc4py import PETSc
+
+        self.ksp = PETSc.KSP().create(comm)
+        self.ksp.setOptionsPrefix(prefix)
+        self.ksp.setType("gmres")
+        self.ksp.setTolerances(rtol=rtol, atol=0.0, max_it=max_krylov)
+        self.ksp.setGMRESRestart(max_krylov + 1)
+        pc = self.ksp.getPC()
+        pc.setType("lu")
+        if lu_package != "petsc":
+            pc.setFactorSolverType(lu_package)
+        self.ksp.setFromOptions()
+        self.max_krylov = max_krylov
+        self._P: Any = None
+        self.factorizations = 0
+        self.krylov_iterations = 0
+        self.solves = 0
+
+    def _refactor(self, A: Any) -> None:
+        if self._P is not None:
+            self._P.destroy()
+        self._P = A.duplicate(copy=True)
+        self.ksp.getPC().setReusePreconditioner(False)
+        self.ksp.setOperators(A, self._P)
+        self.ksp.setUp()
+        self.ksp.getPC().setReusePreconditioner(True)
+        self.factorizations += 1
+
+    def solve(self, A: Any, b: Any, x: Any, *, initial_guess: bool = False) -> None:
+        """Solve ``A x = b``; x starts from zero, or from its value with ``initial_guess``."""
+        from petsc4py import PETSc
+
+        if self._P is None:
+            self._refactor(A)
+        self.ksp.setOperators(A, self._P)
+        self.ksp.setInitialGuessNonzero(initial_guess)
+        if not initial_guess:
+            x.set(0.0)
+        self.ksp.solve(b, x)
+        its = self.ksp.getIterationNumber()
+        self.krylov_iterations += its
+        if self.ksp.getConvergedReason() < 0:
+            self._refactor(A)
+            self.ksp.setInitialGuessNonzero(False)
+            x.set(0.0)
+            self.ksp.solve(b, x)
+            self.krylov_iterations += self.ksp.getIterationNumber()
+            reason = self.ksp.getConvergedReason()
+            if reason < 0:
+                raise RuntimeError(f"linear solve failed after refactorization: reason {reason}")
+        elif its > self.max_krylov // 2:
+            self._refactor(A)  # the next solves start from a fresh factorization
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        self.solves += 1
+
+    def destroy(self) -> None:
+        """Free the KSP and the stored operator."""
+        self.ksp.destroy()
+        if self._P is not None:
+            self._P.destroy()

@@ -43,6 +43,7 @@ class InteriorFacets(NamedTuple):
         normals: Unit normals ``(n, 2)``.
         lengths: Facet lengths [mm].
         assemble: Whether this rank assembles the facet's springs (bool).
+        tags: Facet tag value, or -1 where untagged (int32).
     """
 
     facets: npt.NDArray[np.int32]
@@ -52,6 +53,7 @@ class InteriorFacets(NamedTuple):
     normals: npt.NDArray[np.float64]
     lengths: npt.NDArray[np.float64]
     assemble: npt.NDArray[np.bool_]
+    tags: npt.NDArray[np.int32]
 
 
 class BoundaryFacets(NamedTuple):
@@ -172,8 +174,11 @@ def create_subblock_topology(
     normal[towards < 0] *= -1.0
     gpair = global_cells[pair]
     first = np.where(gpair[:, 0] < gpair[:, 1], pair[:, 0], pair[:, 1])
+    lookup = np.full(num_facets, -1, dtype=np.int32)
+    if facet_tags is not None:
+        lookup[facet_tags.indices] = facet_tags.values
     interior = InteriorFacets(
-        interior_f, pair, fpts, mid, normal, lengths, first < num_owned
+        interior_f, pair, fpts, mid, normal, lengths, first < num_owned, lookup[interior_f]
     )
 
     # Boundary facets, assembled by the owner of their cell. With shared_facet ghosting an
@@ -191,11 +196,7 @@ def create_subblock_topology(
     bnormal = np.column_stack([btan[:, 1], -btan[:, 0]]) / np.where(blen > 0, blen, 1.0)[:, None]
     outward = np.einsum("ij,ij->i", bpts.mean(axis=1) - centroid[ext_cell], bnormal)
     bnormal[outward < 0] *= -1.0
-    tags = np.full(ext.size, -1, dtype=np.int32)
-    if facet_tags is not None and ext.size:
-        lookup = np.full(num_facets, -1, dtype=np.int32)
-        lookup[facet_tags.indices] = facet_tags.values
-        tags = lookup[ext]
+    tags = lookup[ext]
     boundary = BoundaryFacets(ext, ext_cell, bpts, bnormal, blen, tags)
 
     ctags = np.full(num_local, -1, dtype=np.int32)

@@ -16,11 +16,16 @@ import numpy as np
 import numpy.typing as npt
 
 from ..context import SubBlockContext
-from ..springs import GROUND, SpringSet, compute_spring_forces
+from ..springs import (
+    GROUND,
+    SpringSet,
+    compute_spring_displacements,
+    compute_spring_forces,
+)
 from .base import Operator
 from .spring_term import SpringTermBase
 
-__all__ = ["FixedPointTerm", "create_fixed_points"]
+__all__ = ["FixedPointTerm", "create_fixed_points", "create_point_springs"]
 
 
 def create_fixed_points(
@@ -44,6 +49,31 @@ def create_fixed_points(
     return SpringSet(pairs, points, normals, k, k.copy())
 
 
+def create_point_springs(
+    ctx: SubBlockContext,
+    points: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    k_normal: npt.NDArray[np.float64],
+    k_shear: npt.NDArray[np.float64],
+) -> tuple[SpringSet, npt.NDArray[np.int32]]:
+    """Ground springs at arbitrary points, each on the one sub-block that owns the point.
+
+    Returns the springs held by this rank and, for each, the index of its input point.
+    """
+    from ..topology import locate_points
+
+    hits = locate_points(ctx.msh, ctx.topology, np.asarray(points, dtype=np.float64))
+    sel = np.flatnonzero(hits.unique)
+    idx = hits.point_index[sel]
+    cells = hits.cells[sel]
+    pairs = np.column_stack([cells, np.full(cells.size, GROUND, np.int32)]).astype(np.int32)
+    springs = SpringSet(
+        pairs, np.asarray(points, dtype=np.float64)[idx], np.asarray(normals)[idx],
+        np.asarray(k_normal, dtype=np.float64)[idx], np.asarray(k_shear, dtype=np.float64)[idx],
+    )
+    return springs, idx.astype(np.int32)
+
+
 class FixedPointTerm(SpringTermBase):
     """Fixed points with optional prescribed displacements ``g(points, t)``."""
 
@@ -56,8 +86,11 @@ class FixedPointTerm(SpringTermBase):
         springs: SpringSet,
         prescribed: Callable[[npt.NDArray[np.float64], float], npt.NDArray[np.float64]]
         | None = None,
+        *,
+        name: str = "fixed_points",
     ) -> None:
         super().__init__(ctx, springs)
+        self.name = name  # type: ignore[misc]  # several instances: supports, load points
         self._prescribed = prescribed
         count = ctx.comm.allreduce(springs.size)
         if count == 0:
@@ -79,6 +112,18 @@ class FixedPointTerm(SpringTermBase):
             self.springs, self.ctx.topology.centroids, self.ctx.cell_blocks, g,
             self.ctx.num_local_dofs,
         )
+
+    def forces(self, unknowns: npt.NDArray[np.float64], time: float) -> npt.NDArray[np.float64]:
+        """Force ``(n, 2)`` [N] each fixed point exerts on its sub-block: ``D (g − T a)``."""
+        d = compute_spring_displacements(
+            self.springs, self.ctx.topology.centroids, self.ctx.cell_unknowns(unknowns),
+            self.targets(time),
+        )
+        n = self.springs.normals
+        t = np.column_stack([-n[:, 1], n[:, 0]])
+        dn = np.einsum("ni,ni->n", n, d)
+        dt = np.einsum("ni,ni->n", t, d)
+        return -(self.springs.k_normal * dn)[:, None] * n - (self.springs.k_shear * dt)[:, None] * t
 
     @override
     def describe(self) -> dict[str, Any]:

@@ -66,9 +66,9 @@ def test_bad_toml_fails_with_line_number(tmp_path):
 
 
 def test_case_not_runnable_yet_says_why(tmp_path):
-    proc = _cli("run", "dcb", "--out", str(tmp_path / "o"))
+    proc = _cli("run", "enf", "--out", str(tmp_path / "o"))
     assert proc.returncode == 2
-    assert "issue #3" in proc.stderr
+    assert "issue #4" in proc.stderr
 
 
 def test_run_cantilever_writes_outputs(tmp_path):

@@ -1,0 +1,327 @@
+# SPDX-License-Identifier: MIT
+"""Cohesive springs of the potential-fracture region (paper Secs. 4–5, Eqs. 16–36).
+
+A cohesive spring joins sub-blocks i = ``cells[:, 0]`` and j = ``cells[:, 1]`` at a point
+of their shared edge, with the edge's unit normal n (from i to j) and tangent t. In the
+small-displacement form used here (the geometry is not updated) the openings of Eqs. 17–27,
+linearised as the paper does, are the normal and tangential components of the relative
+displacement of the two sub-blocks at the spring point,
+
+    δ_n = n · (u_j − u_i),   δ_s = t · (u_j − u_i),    u = T(x) a (Eq. 1),
+
+so the spring matrices of Eqs. 28–30 are ``k_n e eᵀ + k_s g gᵀ`` with ``e = nᵀ(T_j, −T_i)``
+and ``g = tᵀ(T_j, −T_i)`` — the point-spring algebra of :mod:`cdbbm_fx.springs`.
+
+Eqs. 31–33 as extracted mix stresses and spring stiffnesses. Here the law
+(:mod:`cdbbm_fx.laws`) works per unit area and every spring force carries its tributary
+area explicitly: ``A = ℓ · B`` (tributary length ℓ times the thickness B), so
+``k = A · k_sec`` [N/mm] and ``F = A · t`` [N]. The initial stiffness per area follows
+Eq. 32 (``k_r0 = E B r`` per spring, i.e. ``K_n0 = E/dy``, ``K_s0 = G/dy`` per area) unless
+``cohesive.normal_stiffness`` / ``shear_stiffness`` are set.
+
+A failed spring is removed (zero stiffness in both directions) and its interface becomes a
+crack face; compression across it is then contact's job (``effects.contact``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, override
+
+import numpy as np
+import numpy.typing as npt
+
+from ..context import SubBlockContext
+from ..laws import (
+    CohesiveState,
+    MixedModeCriterion,
+    MixedModeLaw,
+    dissipated_energy_density,
+    evaluate_cohesive,
+)
+from ..springs import SpringSet, compute_spring_displacements, create_spring_matrix_entries
+from .base import Operator
+from .spring_term import SpringTermBase, add_coo_to_petsc
+
+__all__ = ["CohesiveTerm", "create_cohesive_law", "create_cohesive_springs"]
+
+
+def create_cohesive_law(ctx: SubBlockContext) -> MixedModeLaw:
+    """The mixed-mode law of the scene (``cohesive.*``), per unit area."""
+    c, m = ctx.scene.cohesive, ctx.scene.material
+    return MixedModeLaw.from_parameters(
+        sigma_c=c.sigma_c,
+        tau_c=c.tau_c,
+        G_Ic=c.G_Ic,
+        G_IIc=c.G_IIc,
+        normal_stiffness=c.normal_stiffness or None,
+        shear_stiffness=c.shear_stiffness or None,
+        E=m.E,
+        nu=m.nu,
+        block_height=ctx.scene.mesh.dy,
+        criterion=MixedModeCriterion.QUADRATIC
+        if c.criterion == "quadratic"
+        else MixedModeCriterion.LINEAR,
+        compression_after_failure=False,
+    )
+
+
+def create_cohesive_springs(
+    ctx: SubBlockContext, facet_mask: npt.NDArray[np.bool_], law: MixedModeLaw
+) -> tuple[SpringSet, npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Cohesive springs on the interior facets of ``facet_mask`` that this rank assembles.
+
+    Returns:
+        The springs (at initial stiffness), their tributary areas [mm²] and the largest x
+        of the edge each spring sits on [mm] (for the crack length).
+    """
+    interior = ctx.topology.interior
+    idx = np.flatnonzero(facet_mask & interior.assemble)
+    B = ctx.thickness
+    cells, normals, ends = interior.cells[idx], interior.normals[idx], interior.points[idx]
+    reach = ends[:, :, 0].max(axis=1)
+    if ctx.scene.cohesive.layout == "vertex":
+        cells = np.repeat(cells, 2, axis=0)
+        normals = np.repeat(normals, 2, axis=0)
+        points = ends.reshape(-1, 2)
+        areas = np.repeat(0.5 * interior.lengths[idx] * B, 2)
+        reach = points[:, 0].copy()
+    else:
+        points = interior.midpoints[idx]
+        areas = interior.lengths[idx] * B
+    springs = SpringSet(
+        cells.astype(np.int32), points, normals,
+        areas * law.normal.stiffness, areas * law.shear.stiffness,
+    )
+    return springs, areas, reach
+
+
+class CohesiveTerm(SpringTermBase):
+    """Cohesive springs with a bilinear law, irreversible damage and failure.
+
+    The committed history (:attr:`state`) changes only in :meth:`commit`; within a step,
+    :meth:`update` evaluates the law for trial openings and sets the secant stiffness.
+    """
+
+    name: ClassVar[str] = "cohesive"
+    operator: ClassVar[Operator] = Operator.STIFFNESS
+
+    def __init__(
+        self,
+        ctx: SubBlockContext,
+        springs: SpringSet,
+        areas: npt.NDArray[np.float64],
+        reach: npt.NDArray[np.float64],
+        law: MixedModeLaw,
+    ) -> None:
+        super().__init__(ctx, springs)
+        self.law = law
+        self.areas = areas
+        self.reach = reach
+        self.initial = springs
+        self.state = CohesiveState.intact(springs.size)
+        self.trial = self.state.copy()
+        self.damage = np.zeros(springs.size)
+        self.flip_limit = 2  # branch switches before a spring keeps its secant
+        self._reset_flips()
+        self._count = ctx.comm.allreduce(springs.size)
+        if self._count == 0:
+            raise ValueError(
+                "effects.cohesive is on but the potential-fracture region is empty: no "
+                "interface carries a cohesive spring (check regions.fracture / "
+                "regions.fracture_facets)"
+            )
+
+    # -- kinematics ---------------------------------------------------------------------
+    def openings(
+        self, unknowns: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Normal and shear openings δ_n, δ_s [mm] (Eqs. 22 and 26, linearised)."""
+        d = compute_spring_displacements(
+            self.initial, self.ctx.topology.centroids, self.ctx.cell_unknowns(unknowns)
+        )  # d = u_i − u_j
+        n = self.initial.normals
+        normal = -(n[:, 0] * d[:, 0] + n[:, 1] * d[:, 1])
+        shear = -(-n[:, 1] * d[:, 0] + n[:, 0] * d[:, 1])
+        return normal, shear
+
+    # -- law ------------------------------------------------------------------------------
+    def update(self, unknowns: npt.NDArray[np.float64], *, monotone: bool = True) -> float:
+        """Evaluate the law for the openings of ``unknowns`` and set the secant stiffness.
+
+        Args:
+            unknowns: Local DOF array.
+            monotone: Within a step, never let a history fall below the previous trial
+                (the monotone secant iteration: damage only grows, so it terminates).
+
+        Returns:
+            The largest change of a spring's secant stiffness, as a fraction of its initial
+            stiffness (0 when nothing changed). Newly failed springs count as 1.
+        """
+        normal, shear = self.openings(unknowns)
+        base = self.trial if monotone else self.state
+        response, trial = evaluate_cohesive(self.law, normal, shear, base)
+        trial.failed |= self.state.failed
+        kn = np.where(trial.failed, 0.0, self.areas * response.normal_secant)
+        ks = np.where(trial.failed, 0.0, self.areas * response.shear_secant)
+        # compression of an intact spring stays at the initial stiffness (no softening)
+        change = np.zeros(self.springs.size)
+        if self.springs.size:
+            change = np.maximum(
+                np.abs(kn - self.springs.k_normal) / self.initial.k_normal,
+                np.abs(ks - self.springs.k_shear) / self.initial.k_shear,
+            )
+        self.springs = self.springs._replace(k_normal=kn, k_shear=ks)
+        self._entries = None
+        self.trial = trial
+        self.damage = np.where(trial.failed, 1.0, response.damage)
+        local = float(change.max()) if change.size else 0.0
+        from mpi4py import MPI
+
+        return float(self.ctx.comm.allreduce(local, op=MPI.MAX))
+
+    def linearize(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Newton linearisation at ``unknowns`` from the committed history.
+
+        Sets the spring stiffnesses to the consistent tangent (softening slope for loading
+        springs, secant otherwise, zero once failed) and returns the local force vector
+        ``q = f_int(a) − K_0 a`` [N] of the springs: their internal force minus the linear
+        force at the initial stiffness already inside the base matrix.
+        """
+        normal, shear = self.openings(unknowns)
+        response, trial = evaluate_cohesive(self.law, normal, shear, self.state)
+        trial.failed |= self.state.failed
+        failed = trial.failed
+        tn = np.where(failed, 0.0, response.normal_traction)
+        ts = np.where(failed, 0.0, response.shear_traction)
+        self._pending = (response, failed)
+        self._set_newton_stiffness()
+        self.trial = trial
+        self.damage = np.where(failed, 1.0, response.damage)
+        # q_i = −T_iᵀ (F_n n + F_s t), q_j = +T_jᵀ (F_n n + F_s t), F = A t − k_0 δ
+        fn = self.areas * tn - self.initial.k_normal * normal
+        fs = self.areas * ts - self.initial.k_shear * shear
+        n = self.initial.normals
+        t = np.column_stack([-n[:, 1], n[:, 0]])
+        force = fn[:, None] * n + fs[:, None] * t
+        return self._scatter_pair_forces(force)
+
+    def _set_newton_stiffness(self) -> None:
+        response, failed = self._pending
+        secant = self._flips >= self.flip_limit
+        kn_t = np.where(secant, response.normal_secant, response.normal_tangent)
+        ks_t = np.where(secant, response.shear_secant, response.shear_tangent)
+        kn = np.where(failed, 0.0, self.areas * kn_t)
+        ks = np.where(failed, 0.0, self.areas * ks_t)
+        self.springs = self.springs._replace(k_normal=kn, k_shear=ks)
+        self._entries = None
+
+    def register_iterate(self) -> None:
+        """Count branch switches of the current Newton iterate (the last :meth:`linearize`).
+
+        A spring that switches between its softening branch (tangent) and an elastic one
+        (secant: below onset, or unloading) twice within one attempt keeps its secant for the
+        rest of the attempt. At a kink of the law this stops Newton's 2-cycles; the
+        residual always uses the exact law, so the converged state is not changed.
+        """
+        response, _ = self._pending
+        softening = (response.normal_tangent != response.normal_secant) | (
+            response.shear_tangent != response.shear_secant
+        )
+        if self._last_softening is not None:
+            self._flips += softening != self._last_softening
+        self._last_softening = softening
+        self._set_newton_stiffness()
+
+    def _scatter_pair_forces(self, force: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        from ..kinematics import NUM_UNKNOWNS, displacement_modes
+
+        topo, blocks = self.ctx.topology, self.ctx.cell_blocks
+        ci, cj = self.initial.cells[:, 0], self.initial.cells[:, 1]
+        pts = self.initial.points
+        fi = -np.einsum("nki,nk->ni", displacement_modes(pts, topo.centroids[ci]), force)
+        fj = np.einsum("nki,nk->ni", displacement_modes(pts, topo.centroids[cj]), force)
+        q = np.zeros(self.ctx.num_local_dofs)
+        local = np.arange(NUM_UNKNOWNS)
+        np.add.at(q, (blocks[ci][:, None] * NUM_UNKNOWNS + local).ravel(), fi.ravel())
+        np.add.at(q, (blocks[cj][:, None] * NUM_UNKNOWNS + local).ravel(), fj.ravel())
+        return q
+
+    @override
+    def energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
+        """Elastic energy ``Σ A ½ (t_n δ_n + t_s δ_s)`` [N·mm] of the intact springs.
+
+        Unloading goes to the origin, so the stored energy of a spring is half its
+        traction times its opening (committed history).
+        """
+        normal, shear = self.openings(unknowns)
+        response, _ = evaluate_cohesive(self.law, normal, shear, self.state)
+        alive = ~self.state.failed
+        density = 0.5 * (response.normal_traction * normal + response.shear_traction * shear)
+        return float(np.sum(self.areas[alive] * density[alive]))
+
+    def commit(self) -> None:
+        """Accept the trial history of the converged step."""
+        self.state = self.trial.copy()
+        self._reset_flips()
+
+    def reset_trial(self) -> None:
+        """Discard the trial history (a step cut) and restore the committed stiffness."""
+        self.trial = self.state.copy()
+        self._reset_flips()
+
+    def _reset_flips(self) -> None:
+        self._flips = np.zeros(self.springs.size, dtype=np.int64)
+        self._last_softening: npt.NDArray[np.bool_] | None = None
+
+    # -- matrices -------------------------------------------------------------------------
+    def add_matrix_change(self, A: Any, reference: SpringSet) -> None:
+        """Add (current − reference) spring matrices to ``A`` (same sparsity pattern)."""
+        delta = self.springs._replace(
+            k_normal=self.springs.k_normal - reference.k_normal,
+            k_shear=self.springs.k_shear - reference.k_shear,
+        )
+        entries = create_spring_matrix_entries(
+            delta, self.ctx.topology.centroids, self.ctx.cell_blocks
+        )
+        add_coo_to_petsc(A, *entries, self.ctx.num_local_dofs)
+
+    @override
+    def coupled_cells(self) -> npt.NDArray[np.int32]:
+        return self.initial.cells
+
+    # -- measures -------------------------------------------------------------------------
+    def dissipated_energy(self) -> float:
+        """Energy dissipated so far by all springs [N·mm] (committed history; collective)."""
+        local = float(np.sum(self.areas * dissipated_energy_density(self.law, self.state)))
+        return float(self.ctx.comm.allreduce(local))
+
+    def counts(self) -> tuple[int, int]:
+        """(damaged but intact, failed) spring counts over all ranks (committed)."""
+        failed = self.state.failed
+        damaged = (self.damage > 0.0) & ~failed
+        local = np.array([np.count_nonzero(damaged), np.count_nonzero(failed)])
+        from .._mpi import allreduce_array
+
+        total = allreduce_array(self.ctx.comm, local)
+        return int(total[0]), int(total[1])
+
+    def crack_tip_x(self, a0: float) -> float:
+        """Furthest x reached by a failed spring's edge, or ``a0`` (collective)."""
+        failed = self.state.failed
+        local = float(self.reach[failed].max()) if np.any(failed) else a0
+        from mpi4py import MPI
+
+        return max(a0, float(self.ctx.comm.allreduce(local, op=MPI.MAX)))
+
+    @override
+    def describe(self) -> dict[str, Any]:
+        c = self.ctx.scene.cohesive
+        return {
+            "springs": self._count,
+            "layout": c.layout,
+            "criterion": c.criterion,
+            "K_n0": self.law.normal.stiffness,
+            "K_s0": self.law.shear.stiffness,
+            "normal_final_opening": self.law.normal.final_opening,
+            "shear_final_opening": self.law.shear.final_opening,
+        }
