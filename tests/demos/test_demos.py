@@ -11,12 +11,13 @@ DEMOS = Path(__file__).resolve().parents[2] / "demos"
 MPIEXEC = Path(sys.executable).with_name("mpiexec")
 
 
-@pytest.mark.parametrize("name", ["cantilever.py"])
-def test_demo_serial(name, tmp_path, serial_only):
+@pytest.mark.parametrize(("name", "marker"), [("cantilever.py", "||v||_2"),
+                                              ("dcb.py", "final load P")])
+def test_demo_serial(name, marker, tmp_path, serial_only):
     proc = subprocess.run([sys.executable, str(DEMOS / name)], cwd=tmp_path,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "||v||_2" in proc.stdout
+    assert marker in proc.stdout
 
 
 @pytest.mark.parametrize("name", ["cantilever.py"])

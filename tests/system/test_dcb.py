@@ -1,0 +1,72 @@
+# SPDX-License-Identifier: MIT
+"""DCB (paper Sec. 7.2) against linear-elastic beam theory, through the public API."""
+
+import numpy as np
+import pytest
+
+from cdbbm_fx.model import CDBBMModel
+from cdbbm_fx.scene import create_scene
+from verification.analytic import dcb_crack_length, dcb_propagation_load
+
+DEFAULT = {"E": 1.26e5, "h": 1.0, "B": 10.0, "G_Ic": 0.26}
+
+
+def _run(overrides):
+    scene = create_scene("dcb", overrides)
+    return scene, CDBBMModel(scene).run(None)
+
+
+def _load_at(result, delta):
+    d = np.array([r["delta"] for r in result.history])
+    p = np.array([r["load"] for r in result.history])
+    return float(np.interp(delta, d, p))
+
+
+def _theory(scene, delta):
+    g, m, c = scene.geometry, scene.material, scene.cohesive
+    return float(dcb_propagation_load(delta, h=g.half_height, B=g.thickness, E=m.E,
+                                      G_Ic=c.G_Ic))
+
+
+def _check_history_is_physical(result, a0):
+    h = result.history
+    failed = [r["failed_springs"] for r in h]
+    crack = [r["crack_length"] for r in h]
+    assert all(b >= a for a, b in zip(failed, failed[1:], strict=False)), "a spring healed"
+    assert all(b >= a for a, b in zip(crack, crack[1:], strict=False))
+    assert crack[0] >= a0
+    assert all(np.isfinite(r["load"]) for r in h)
+
+
+def test_coarse_dcb_follows_the_propagation_branch():
+    """dx = 0.5 mm sub-blocks: each failed spring advances the crack by dx, so P(Δ) is a
+    sawtooth about the theory. On the branch P ∝ 1/a, one jump changes P by dx/a; with the
+    sub-blocks' own bending error (about 1 %, cantilever study) the bound is dx/a + 1 %."""
+    scene, result = _run({"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 60})
+    s = result.summary
+    assert s["status"] == "completed" and s["steps"] == 60
+    assert set(s["terms"]) == {"elasticity", "bonding", "cohesive", "load_points", "support"}
+    _check_history_is_physical(result, 9.0)
+    for delta in (0.5, 0.75, 1.0, 1.25):
+        p_theory = _theory(scene, delta)
+        a = float(dcb_crack_length(p_theory, h=1.0, B=10.0, E=1.26e5, G_Ic=0.26))
+        bound = 0.5 / a + 0.01
+        error = _load_at(result, delta) / p_theory - 1.0
+        assert abs(error) < bound, (delta, error, bound)
+    assert s["crack_length"] > 15.0
+    # no contact search and no mass matrix in a quasi-static DCB
+    assert not any("contact" in k or "inertia" in k for k in s["timings_s"])
+
+
+@pytest.mark.slow
+def test_default_dcb_acceptance():
+    scene, result = _run({})
+    s = result.summary
+    assert s["status"] == "completed"
+    _check_history_is_physical(result, 9.0)
+    assert abs(_load_at(result, 0.5) / _theory(scene, 0.5) - 1) < 0.03
+    for delta in (0.75, 1.0, 1.25, 1.5 - 1e-6):
+        err = _load_at(result, delta) / _theory(scene, delta) - 1
+        assert abs(err) < 0.02, (delta, err)
+    assert s["max_energy_residual"] < 0.01
+    assert abs(s["dissipation_check"]["ratio"] - 1) < 0.03
