@@ -33,11 +33,11 @@
 # +
 from pathlib import Path
 
+from mpi4py import MPI
+
 import numpy as np
 
 import cdbbm_fx  # noqa: F401  (imports the dolfinx wheel before petsc4py)
-from mpi4py import MPI
-
 from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
 from verification.analytic import dcb_curve

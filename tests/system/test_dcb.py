@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 """DCB (paper Sec. 7.2) against linear-elastic beam theory, through the public API."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -32,8 +34,8 @@ def _check_history_is_physical(result, a0):
     h = result.history
     failed = [r["failed_springs"] for r in h]
     crack = [r["crack_length"] for r in h]
-    assert all(b >= a for a, b in zip(failed, failed[1:], strict=False)), "a spring healed"
-    assert all(b >= a for a, b in zip(crack, crack[1:], strict=False))
+    assert all(b >= a for a, b in itertools.pairwise(failed)), "a spring healed"
+    assert all(b >= a for a, b in itertools.pairwise(crack))
     assert crack[0] >= a0
     assert all(np.isfinite(r["load"]) for r in h)
 

@@ -1,0 +1,84 @@
+# SPDX-License-Identifier: MIT
+"""reference_fem.config: settings resolved from a scene, and bad input before any solve."""
+
+import numpy as np
+import pytest
+
+from cdbbm_fx.cli import main
+from cdbbm_fx.laws import MixedModeCriterion
+from cdbbm_fx.scene import SceneError, create_scene
+from reference_fem.config import Control, create_fem_config, mesh_lines
+from reference_fem.model import FEMModel
+
+EPS = np.finfo(np.float64).eps
+
+
+def test_mesh_lines_pass_through_every_break():
+    lines = mesh_lines([0.0, 9.0, 15.15, 30.3], 0.3)
+    for b in (0.0, 9.0, 15.15, 30.3):
+        assert np.min(np.abs(lines - b)) <= 4 * EPS * 30.3
+    assert np.all(np.diff(lines) > 0.0)
+    # each segment is split evenly, with round(length/spacing) intervals
+    assert np.count_nonzero((lines > 9.0) & (lines < 15.15)) == round(6.15 / 0.3) - 1
+
+
+def test_dcb_defaults_resolve_to_q2_with_eq32_stiffness():
+    cfg = create_fem_config(create_scene("dcb"))
+    assert (cfg.element, cfg.cell, cfg.degree, cfg.plane) == ("Q2", "quadrilateral", 2, "stress")
+    assert cfg.control is Control.ARC_LENGTH
+    dy = cfg.row_height
+    assert dy == pytest.approx(0.1, rel=4 * EPS)
+    G = cfg.E / (2 * (1 + cfg.nu))
+    assert cfg.law.normal.stiffness == pytest.approx(cfg.E / dy, rel=4 * EPS)  # Eq. 32
+    assert cfg.law.shear.stiffness == pytest.approx(G / dy, rel=4 * EPS)
+    assert cfg.contact_stiffness == cfg.law.normal.stiffness
+    assert cfg.law.criterion is MixedModeCriterion.QUADRATIC
+    assert cfg.law.compression_after_failure
+    assert cfg.num_cells == 2 * 120 * 10
+    assert cfg.arc_length_energy == pytest.approx(0.26 * 10 * 21 / 150, rel=8 * EPS)
+
+
+def test_interface_stiffness_override_keeps_the_eq32_ratio():
+    cfg = create_fem_config(create_scene("enf", {"fem.interface_stiffness": 5.0e6}))
+    G = cfg.E / (2 * (1 + cfg.nu))
+    assert cfg.law.normal.stiffness == 5.0e6
+    assert cfg.law.shear.stiffness == pytest.approx(5.0e6 * G / cfg.E, rel=4 * EPS)
+
+
+def test_triangle_elements_and_mid_span_line():
+    cfg = create_fem_config(create_scene("mmb", {"fem.element": "P1"}))
+    assert (cfg.cell, cfg.degree) == ("triangle", 1)
+    assert np.min(np.abs(cfg.x_lines - cfg.half_span)) < 1e-12
+    assert np.min(np.abs(cfg.x_lines - cfg.a0)) < 1e-12
+
+
+@pytest.mark.parametrize(
+    ("case", "overrides", "needle"),
+    [
+        ("cantilever", {}, "case 'cantilever'"),
+        ("dcb", {"mesh.type": "skew"}, "mesh.type"),
+        ("dcb", {"mesh.distortion": 0.1}, "mesh.distortion"),
+        ("dcb", {"mesh.type": "triangle"}, "fem.element"),
+        ("dcb", {"effects.inertia": True}, "effects.inertia"),
+        ("dcb", {"effects.gravity": True}, "effects.gravity"),
+        ("dcb", {"effects.cohesive": False}, "effects.cohesive"),
+        ("enf", {"contact.friction_angle": 10.0}, "contact.friction_angle"),
+        ("mmb", {"geometry.lever_c": 4.0}, "geometry.lever_c"),
+        ("dcb", {"loading.point_loads": [[1.0, 1.0, 0.0, 1.0]]}, "loading.point_loads"),
+        # sigma_c^2 >= 2 K0 G_c: no softening branch with K0 = E/dy
+        ("dcb", {"fem.interface_stiffness": 100.0}, "fem.interface_stiffness"),
+        ("dcb", {"mesh.dx": 10.0}, "mesh.dx"),
+    ],
+)
+def test_bad_input_fails_before_any_mesh(case, overrides, needle):
+    scene = create_scene(case, overrides)
+    with pytest.raises(SceneError, match=needle.replace(".", r"\.")):
+        FEMModel(scene, comm=None)  # no communicator needed: fails in validation
+
+
+def test_cli_reports_bad_input_with_exit_code_2(capsys, tempdir):
+    code = main(["run", "dcb", "--method", "fem", "--set", "mesh.type=skew",
+                 "--out", str(tempdir / "x")])
+    assert code == 2
+    assert "mesh.type" in capsys.readouterr().err
+    assert not (tempdir / "x").exists()
