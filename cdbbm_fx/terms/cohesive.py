@@ -194,6 +194,7 @@ class CohesiveTerm(SpringTermBase):
         tn = np.where(failed, 0.0, response.normal_traction)
         ts = np.where(failed, 0.0, response.shear_traction)
         self._pending = (response, failed)
+        self._pending_points = (normal, shear, tn, ts)
         self._set_newton_stiffness()
         self.trial = trial
         self.damage = np.where(failed, 1.0, response.damage)
@@ -207,9 +208,14 @@ class CohesiveTerm(SpringTermBase):
 
     def _set_newton_stiffness(self) -> None:
         response, failed = self._pending
-        secant = self._flips >= self.flip_limit
-        kn_t = np.where(secant, response.normal_secant, response.normal_tangent)
-        ks_t = np.where(secant, response.shear_secant, response.shear_tangent)
+        flipper = self._flips >= self.flip_limit
+        kn_t, ks_t = response.normal_tangent, response.shear_tangent
+        if np.any(flipper) and self._chord is not None:
+            # at a kink the chord through the last two iterates (a 1-D secant/regula-falsi
+            # step per spring) converges where neither one-sided tangent does
+            cn, cs = self._chord
+            kn_t = np.where(flipper, cn, kn_t)
+            ks_t = np.where(flipper, cs, ks_t)
         kn = np.where(failed, 0.0, self.areas * kn_t)
         ks = np.where(failed, 0.0, self.areas * ks_t)
         self.springs = self.springs._replace(k_normal=kn, k_shear=ks)
@@ -218,9 +224,9 @@ class CohesiveTerm(SpringTermBase):
     def register_iterate(self) -> None:
         """Count branch switches of the current Newton iterate (the last :meth:`linearize`).
 
-        A spring that switches between its softening branch (tangent) and an elastic one
-        (secant: below onset, or unloading) twice within one attempt keeps its secant for the
-        rest of the attempt. At a kink of the law this stops Newton's 2-cycles; the
+        A spring that switches between its softening branch and an elastic one (below
+        onset, or unloading) twice within one attempt sits at a kink of the law, where
+        Newton 2-cycles; it then gets the chord slope through its last two iterates. The
         residual always uses the exact law, so the converged state is not changed.
         """
         response, _ = self._pending
@@ -230,6 +236,18 @@ class CohesiveTerm(SpringTermBase):
         if self._last_softening is not None:
             self._flips += softening != self._last_softening
         self._last_softening = softening
+        point = self._pending_points
+        if self._last_point is not None:
+            chords = []
+            for d_new, d_old, t_new, t_old, tangent in zip(
+                point[:2], self._last_point[:2], point[2:], self._last_point[2:],
+                (response.normal_tangent, response.shear_tangent), strict=True,
+            ):
+                step = d_new - d_old
+                ok = np.abs(step) > 1e-12 * np.maximum(np.abs(d_new), 1e-30)
+                chords.append(np.where(ok, (t_new - t_old) / np.where(ok, step, 1.0), tangent))
+            self._chord = (chords[0], chords[1])
+        self._last_point = point
         self._set_newton_stiffness()
 
     def _scatter_pair_forces(self, force: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -272,6 +290,8 @@ class CohesiveTerm(SpringTermBase):
     def _reset_flips(self) -> None:
         self._flips = np.zeros(self.springs.size, dtype=np.int64)
         self._last_softening: npt.NDArray[np.bool_] | None = None
+        self._last_point: tuple[npt.NDArray[np.float64], ...] | None = None
+        self._chord: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None = None
 
     # -- matrices -------------------------------------------------------------------------
     def add_matrix_change(self, A: Any, reference: SpringSet) -> None:
