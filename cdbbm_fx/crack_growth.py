@@ -185,8 +185,6 @@ class QuasiStaticCrackStepper:
         x: Any,
     ) -> tuple[bool, int]:
         """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a)."""
-        from petsc4py import PETSc
-
         sys_, coh, timer = self.system, self.cohesive, self.timer
         r, dx, q, committed = self._work
         x.copy(committed)
@@ -197,12 +195,8 @@ class QuasiStaticCrackStepper:
             if it > 1 and r_norm <= self.residual_tolerance * b_norm:
                 x.copy(committed)  # the history at x is already the linearised one
                 return True, it - 1
-            t0 = time.perf_counter()
             coh.register_iterate()
-            base.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
-            coh.add_matrix_change(A, reference)
-            A.assemble()
-            timer.add("assemble:cohesive", time.perf_counter() - t0)
+            self._assemble_operator(A, base, reference)
             t0 = time.perf_counter()
             solver.solve(A, r, dx)
             timer.add("solve", time.perf_counter() - t0)
@@ -218,6 +212,16 @@ class QuasiStaticCrackStepper:
                 alpha *= 0.5
                 r_norm = self._residual(x, base, b, r, q)
         return False, self.max_iterations
+
+    def _assemble_operator(self, A: Any, base: Any, reference: Any) -> None:
+        """``A = K_base + (current − reference) cohesive springs`` (same sparsity)."""
+        from petsc4py import PETSc
+
+        t0 = time.perf_counter()
+        base.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+        self.cohesive.add_matrix_change(A, reference)
+        A.assemble()
+        self.timer.add("assemble:cohesive", time.perf_counter() - t0)
 
     def _residual(self, x: Any, base: Any, b: Any, r: Any, q: Any) -> float:
         """Linearise the cohesive springs at ``x``; ``r = f − K_base x − q(x)``; return |r|."""
@@ -248,16 +252,11 @@ class QuasiStaticCrackStepper:
         *,
         max_iterations: int,
     ) -> tuple[bool, int]:
-        from petsc4py import PETSc
 
         sys_, coh, timer = self.system, self.cohesive, self.timer
         sys_.assemble_rhs(b, t_new)
         for it in range(1, max_iterations + 1):
-            t0 = time.perf_counter()
-            base.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
-            coh.add_matrix_change(A, reference)
-            A.assemble()
-            timer.add("assemble:cohesive", time.perf_counter() - t0)
+            self._assemble_operator(A, base, reference)
             t0 = time.perf_counter()
             solver.solve(A, b, x, initial_guess=True)
             timer.add("solve", time.perf_counter() - t0)

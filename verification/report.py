@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
 """``cdbbm verify`` and ``make report``: run the studies, write figures, tables and JSON.
 
-Today the report covers the cases the CDBBM can run (the cantilever, paper Sec. 7.1); the
-DCB, ENF and MMB sections are added as those solvers land. Each study's numbers are
+Today the report covers the cases the CDBBM can run: the cantilever (paper Sec. 7.1) and
+the DCB (Sec. 7.2); the ENF and MMB sections, and the FE reference's curves, are added as
+those solvers land. Each study's numbers are
 written to ``results.json`` before the figures are drawn, so a failed plot loses nothing.
 """
 
@@ -20,6 +21,7 @@ from cdbbm_fx.history import write_json_atomic
 from cdbbm_fx.scene import CASES
 
 from .cantilever import run_cantilever_study
+from .dcb import run_dcb_study
 from .document import Document
 
 __all__ = ["machine_info", "run_verification"]
@@ -174,6 +176,93 @@ def _cantilever_section(doc: Document, data: dict[str, Any], figs: dict[str, Pat
     )
 
 
+def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
+    import matplotlib as mpl
+
+    mpl.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figs: dict[str, Path] = {}
+    groups = {
+        "fig14": ("sigma_c", ["sigma_c=35", "sigma_c=70", "sigma_c=105"],
+                  "DCB, G_Ic = 0.26 N/mm, σc sweep (paper Fig. 14)", ["0.26"]),
+        "fig15": ("G_Ic", ["G_Ic=0.13", "sigma_c=70", "G_Ic=0.39"],
+                  "DCB, σc = 70 MPa, G_Ic sweep (paper Fig. 15)", ["0.13", "0.26", "0.39"]),
+    }
+    for key, (_, names, title, theories) in groups.items():
+        fig, ax = plt.subplots(figsize=(7, 4.3))
+        for g in theories:
+            th = data["theory"][g]
+            ax.plot(th["delta"], th["load"], "k-", lw=1.8,
+                    label=f"beam theory, G_Ic = {g}" if len(theories) > 1 else "beam theory")
+            ax.plot(th["delta_root_rotation"], th["load_root_rotation"], "k:", lw=1)
+        for name in names:
+            v = data["variants"].get(name, {})
+            if "history" not in v:
+                continue
+            label = name if name != "sigma_c=70" else (
+                "sigma_c=70 (default)" if key == "fig14" else "G_Ic=0.26 (default)")
+            ax.plot(v["history"]["delta"], v["history"]["load"], "-", lw=1.2,
+                    label=f"CDBBM {label}")
+        ax.set_xlabel("opening Δ [mm]")
+        ax.set_ylabel("load P [N]")
+        ax.set_title(title + "; dotted: with root rotation")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        figs[key] = root / f"{key}_dcb.png"
+        fig.tight_layout()
+        fig.savefig(figs[key], dpi=130)
+        plt.close(fig)
+    return figs
+
+
+def _dcb_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> None:
+    doc.heading("DCB, mode I (paper Sec. 7.2, Figs. 14–15, Table 2)")
+    doc.paragraph(
+        "2L = 30 mm, h = 1 mm, B = 10 mm, a0 = 9 mm, E = 126 GPa, ν = 0.2, 2400 sub-blocks of "
+        "0.25 × 0.1 mm, quasi-static displacement control to Δ = 1.5 mm in 150 steps. "
+        "Beam theory: P²Δ = 2(B·E·I·G_Ic)^{3/2}/(3EI), I = B h³/12. Tolerances: 2 % at "
+        "Δ = 0.75–1.5 mm, 3 % at 0.5 mm (issue #3). The loading-rate sweep of Fig. 13 needs "
+        "dynamic crack growth, which is not implemented yet."
+    )
+    rows = []
+    for name, v in data["variants"].items():
+        if "samples" not in v:
+            rows.append([name, v.get("status", "missing"), "", "", "", "", ""])
+            continue
+        ok = all(abs(s["error"]) < (0.03 if s["delta"] < 0.6 else 0.02) for s in v["samples"])
+        errs = ", ".join(f"{s['delta']:g}: {100 * s['error']:+.2f} %" for s in v["samples"])
+        rows.append([name, v["status"], errs, f"{v['peak_load']:.2f}",
+                     f"{100 * (v['max_energy_residual'] or 0):.2f} %",
+                     f"{v['wall_time_s']:.1f}", "pass" if ok else "FAIL"])
+    doc.table(["run", "status", "load error against theory at Δ [mm]", "peak [N]",
+               "max energy residual", "wall time [s]", "tolerance"], rows)
+    table = data["paper_table2"]
+    t_rows = []
+    for i, d in enumerate(data["sample_openings"]):
+        row = [f"{d:g}", f"{table['exact'][i]:.3f}"]
+        theory = None
+        for sc in ("35", "70", "105"):
+            v = data["variants"].get(f"sigma_c={sc}", {})
+            sample = next((s for s in v.get("samples", []) if s["delta"] == d), None)
+            theory = sample["theory"] if sample else theory
+            row.append(f"{table[sc][i]:.3f} / "
+                       + (f"{sample['load']:.3f} ({100 * sample['error']:+.2f} %)"
+                          if sample else "—"))
+        row.insert(2, f"{theory:.3f}" if theory else "—")
+        t_rows.append(row)
+    doc.table(["Δ [mm]", "paper 'Exact'", "beam theory", "σc = 35: paper / ours (error)",
+               "σc = 70 (paper: 75)", "σc = 105"], t_rows)
+    doc.paragraph(
+        "The paper's 'Exact' column is 0.98 × beam theory in every row (see "
+        "verification/analytic.py); our errors are against beam theory itself."
+    )
+    for key, caption in (("fig14", "Load against opening for three cohesive strengths."),
+                         ("fig15", "Load against opening for three fracture energies.")):
+        if key in figs:
+            doc.figure(figs[key], caption)
+
+
 def run_verification(
     cases: Sequence[str], *, quick: bool, out: Path
 ) -> int:
@@ -222,6 +311,12 @@ def run_verification(
         write_json_atomic(out / "results.json", results)
         figs = _plot_cantilever(data, out)
         _cantilever_section(doc, data, figs)
+    if "dcb" in wanted:
+        print("dcb study (independent runs, two at a time):", flush=True)
+        data = run_dcb_study(quick=quick, root=out / "runs" / "dcb")
+        results["cases"]["dcb"] = data
+        write_json_atomic(out / "results.json", results)
+        _dcb_section(doc, data, _plot_dcb(data, out))
     for name, why in skipped.items():
         doc.heading(f"{name}: not in this report yet", 2)
         doc.paragraph(why)

@@ -72,3 +72,26 @@ def test_default_dcb_acceptance():
         assert abs(err) < 0.02, (delta, err)
     assert s["max_energy_residual"] < 0.01
     assert abs(s["dissipation_check"]["ratio"] - 1) < 0.03
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "overrides",
+    [{"geometry.a0": 7.0}, {"geometry.thickness": 5.0}, {"cohesive.G_Ic": 0.39},
+     {"material.E": 7.0e4}],
+    ids=["a0", "B", "G_Ic", "E"],
+)
+def test_curve_moves_with_the_theory(overrides):
+    """Other geometry and material at the default resolution: the acceptance bound of the
+    default DCB (2 %) on the propagation branch, Δ ≥ 1.8 × the theory's peak opening."""
+    from verification.analytic import dcb_curve
+
+    scene, result = _run(overrides)
+    assert result.summary["status"] == "completed"
+    g, m, c = scene.geometry, scene.material, scene.cohesive
+    d_th, p_th = dcb_curve(length=g.length, a0=g.a0, h=g.half_height, B=g.thickness, E=m.E,
+                           nu=m.nu, G_Ic=c.G_Ic, max_delta=1.5)
+    d_peak = float(d_th[np.argmax(p_th)])
+    for delta in np.linspace(max(1.8 * d_peak, 0.5), 1.45, 3):
+        error = _load_at(result, delta) / _theory(scene, delta) - 1.0
+        assert abs(error) < 0.02, (overrides, delta, error)

@@ -1,0 +1,149 @@
+# SPDX-License-Identifier: MIT
+"""DCB verification (paper Sec. 7.2, Figs. 14–15, Table 2): CDBBM runs against beam theory.
+
+Each run is an independent ``cdbbm run`` process (two at a time on a 2-core machine), so one
+failing run does not lose the others, and a run whose ``summary.json`` says ``completed``
+is not run again: stopping and re-running the report fills in only what is missing.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .analytic import dcb_curve, dcb_propagation_load
+
+__all__ = ["PAPER_TABLE2", "SAMPLE_OPENINGS", "VARIANTS", "run_dcb_study"]
+
+#: Openings of the paper's Table 2 [mm].
+SAMPLE_OPENINGS = (0.5, 0.75, 1.0, 1.25, 1.5)
+
+#: Paper Table 2 (Sun et al. 2024), loads P [N] at SAMPLE_OPENINGS: the "Exact" column
+#: (= 0.98 × beam theory, see verification.analytic) and the paper's CDBBM results for
+#: σc = 35, 75 (sic; Table 1 says 70) and 105 MPa. Reference data, typed from the paper.
+PAPER_TABLE2: dict[str, list[float]] = {
+    "exact": [41.708328, 34.054707, 29.492242, 26.378663, 24.080314],
+    "35": [40.145871, 32.809289, 28.425323, 25.654516, 23.815309],
+    "70": [41.405462, 33.825025, 29.202222, 26.270182, 24.305141],
+    "105": [41.551019, 34.429044, 29.533051, 26.629217, 24.601673],
+}
+
+DEFAULTS = {"E": 1.26e5, "nu": 0.2, "h": 1.0, "B": 10.0, "a0": 9.0, "length": 30.0}
+
+
+#: The runs: the paper's σc sweep (Fig. 14, Table 2) and G_Ic sweep (Fig. 15); the
+#: defaults (σc = 70 MPa, G_Ic = 0.26 N/mm) are the shared middle run.
+VARIANTS: dict[str, dict[str, Any]] = {
+    "sigma_c=35": {"cohesive.sigma_c": 35.0},
+    "sigma_c=70": {},
+    "sigma_c=105": {"cohesive.sigma_c": 105.0},
+    "G_Ic=0.13": {"cohesive.G_Ic": 0.13},
+    "G_Ic=0.39": {"cohesive.G_Ic": 0.39},
+}
+
+
+def _run_one(name: str, overrides: dict[str, Any], root: Path) -> dict[str, Any]:
+    out = root / name.replace("=", "_")
+    summary = out / "summary.json"
+    if summary.is_file():
+        done = json.loads(summary.read_text())
+        if done.get("status") == "completed":
+            return {"name": name, "out": str(out), "reused": True}
+    cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", "dcb", "--out", str(out), "--quiet"]
+    for key, value in overrides.items():
+        cmd += ["--set", f"{key}={value}"]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
+    return {"name": name, "out": str(out), "reused": False, "returncode": proc.returncode,
+            "stderr": proc.stderr[-2000:], "process_time_s": time.perf_counter() - t0}
+
+
+def _theory_load(delta: float, G_Ic: float) -> float:
+    d = DEFAULTS
+    return float(dcb_propagation_load(delta, h=d["h"], B=d["B"], E=d["E"], G_Ic=G_Ic))
+
+
+def run_dcb_study(
+    *, quick: bool, root: Path, progress: Callable[[str], None] = print
+) -> dict[str, Any]:
+    """Run the DCB sweeps (σc and G_Ic, the paper's Figs. 14–15) and measure them.
+
+    Args:
+        quick: Same resolution as the full profile (the DCB has no cheaper variant that
+            stays within its tolerance); kept for the report's interface.
+        root: Folder for the runs' outputs.
+        progress: Where per-run progress lines go.
+
+    Returns:
+        Per variant: parameters, history (delta, load, crack length), the loads and errors
+        at the sample openings, peak load, wall time, steps and status.
+    """
+    variants = VARIANTS
+    root.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        futures = {name: pool.submit(_run_one, name, over, root)
+                   for name, over in variants.items()}
+        runs = {}
+        for i, (name, fut) in enumerate(futures.items(), 1):
+            runs[name] = fut.result()
+            elapsed = time.perf_counter() - t0
+            eta = elapsed / i * (len(futures) - i)
+            progress(f"  dcb {name:<12} done ({i}/{len(futures)}), ETA {eta:.0f} s")
+    out: dict[str, Any] = {"variants": {}, "paper_table2": PAPER_TABLE2,
+                           "sample_openings": list(SAMPLE_OPENINGS)}
+    for name, run in runs.items():
+        folder = Path(run["out"])
+        entry: dict[str, Any] = {"overrides": variants[name], "run": run}
+        try:
+            summary = json.loads((folder / "summary.json").read_text())
+            import csv
+
+            rows = list(csv.DictReader(open(folder / "history.csv", encoding="utf-8")))
+        except (OSError, ValueError) as err:
+            entry["status"] = f"missing output: {err}"
+            out["variants"][name] = entry
+            continue
+        delta = np.array([float(r["delta"]) for r in rows])
+        load = np.array([float(r["load"]) for r in rows])
+        G_Ic = float(summary["parameters"]["cohesive.G_Ic"])
+        samples = []
+        for d in SAMPLE_OPENINGS:
+            if delta.size and d <= delta.max() + 1e-6:
+                p = float(np.interp(min(d, delta.max()), delta, load))
+                th = _theory_load(d, G_Ic)
+                samples.append({"delta": d, "load": p, "theory": th, "error": p / th - 1})
+        entry.update(
+            status=summary["status"],
+            parameters=summary["parameters"],
+            wall_time_s=summary["wall_time_s"],
+            steps=summary["steps"],
+            peak_load=summary["peak_load"],
+            max_energy_residual=summary.get("max_energy_residual"),
+            dissipation_ratio=(summary.get("dissipation_check") or {}).get("ratio"),
+            crack_length=summary.get("crack_length"),
+            samples=samples,
+            history={"delta": delta.tolist(), "load": load.tolist(),
+                     "crack_length": [float(r["crack_length"]) for r in rows]},
+        )
+        out["variants"][name] = entry
+    d = DEFAULTS
+    out["theory"] = {}
+    for G_Ic in (0.13, 0.26, 0.39):
+        dt, pt = dcb_curve(length=d["length"], a0=d["a0"], h=d["h"], B=d["B"], E=d["E"],
+                           nu=d["nu"], G_Ic=G_Ic, max_delta=1.5)
+        dr, pr = dcb_curve(length=d["length"], a0=d["a0"], h=d["h"], B=d["B"], E=d["E"],
+                           nu=d["nu"], G_Ic=G_Ic, max_delta=1.5, root_rotation=True)
+        out["theory"][f"{G_Ic:g}"] = {"delta": dt.tolist(), "load": pt.tolist(),
+                                      "delta_root_rotation": dr.tolist(),
+                                      "load_root_rotation": pr.tolist()}
+    out["study_wall_time_s"] = time.perf_counter() - t0
+    return out
