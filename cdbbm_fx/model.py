@@ -516,10 +516,22 @@ class _FracturePlan(_PlanBase):
             summary["dissipated_energy"] = last["dissipated_energy"]
             advance = last["crack_length"] - spec.a0
             B, Gc = self.model.scene.geometry.thickness, self.model.scene.cohesive.G_Ic
+            # dD/da over the propagation branch (crack at least 2 mm past a0): the process
+            # zone's own dissipation is a constant offset there and drops out of the slope
+            a = np.array([r["crack_length"] for r in hist])
+            D = np.array([r["dissipated_energy"] for r in hist])
+            grown = a >= spec.a0 + 2.0
+            rate = None
+            if np.count_nonzero(grown) >= 5 and np.ptp(a[grown]) > 0:
+                rate = float(np.polyfit(a[grown], D[grown], 1)[0]) / (Gc * B)
             summary["dissipation_check"] = {
                 "crack_advance": advance,
                 "G_Ic_B_advance": Gc * B * advance,
                 "ratio": last["dissipated_energy"] / (Gc * B * advance) if advance > 0 else None,
+                "rate_ratio": rate,
+                "note": "ratio: total dissipation over G_Ic·B·(crack length − a0), the "
+                "crack length being the far end of the furthest failed interface; rate_ratio: "
+                "the slope dD/da on the propagation branch over G_Ic·B",
             }
             summary["max_energy_residual"] = self.max_residual
         if self.stepper is not None:

@@ -56,6 +56,7 @@ def test_coarse_dcb_follows_the_propagation_branch():
         error = _load_at(result, delta) / p_theory - 1.0
         assert abs(error) < bound, (delta, error, bound)
     assert s["crack_length"] > 15.0
+    assert abs(s["dissipation_check"]["rate_ratio"] - 1) < 0.02
     # no contact search and no mass matrix in a quasi-static DCB
     assert not any("contact" in k or "inertia" in k for k in s["timings_s"])
 
@@ -72,6 +73,7 @@ def test_default_dcb_acceptance():
         assert abs(err) < 0.02, (delta, err)
     assert s["max_energy_residual"] < 0.01
     assert abs(s["dissipation_check"]["ratio"] - 1) < 0.03
+    assert abs(s["dissipation_check"]["rate_ratio"] - 1) < 0.02
 
 
 @pytest.mark.slow
