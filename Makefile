@@ -4,6 +4,7 @@
 #   make report     the main job: the verification report into report/ (quick profile)
 #   make test       the default test suite (serial, then the MPI-marked tests on 2 ranks)
 #   make test-slow  the slow tests too
+#   make benchmark  wall time of the default DCB and its split (prints figures)
 #   make lint       ruff + mypy
 SHELL := /bin/bash
 VENV ?= .venv
@@ -14,7 +15,7 @@ REPORT_DIR ?= report
 PYTEST_ARGS ?=
 STAMP := $(VENV)/.installed-$(shell echo "$(EXTRAS)" | tr ',' '-')
 
-.PHONY: venv report test test-slow test-mpi lint clean
+.PHONY: venv report test test-slow benchmark lint clean
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml tools/find_python.sh
@@ -38,6 +39,9 @@ test: venv
 
 test-slow: venv
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
+
+benchmark: venv
+	$(PY) benchmarks/dcb.py
 
 lint: venv
 	$(VENV)/bin/ruff check cdbbm_fx reference_fem verification demos tests
