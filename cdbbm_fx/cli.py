@@ -52,7 +52,9 @@ def _cases_table(as_json: bool) -> str:
         return json.dumps(catalogue, indent=2, default=list)
     lines = []
     for name, entry in catalogue.items():
-        state = "" if entry["runnable"] else f"  [not runnable yet: {entry['note']}]"
+        state = "" if entry["runnable"] else (
+            f"  [CDBBM not runnable yet: {entry['note']}; runs with --method fem]"
+        )
         lines.append(f"{name}: {entry['title']}{state}")
         for key, info in entry["parameters"].items():
             extra = ""

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Resolve and check everything the FE reference needs from a scene, before any solve.
+r"""Resolve and check everything the FE reference needs from a scene, before any solve.
 
 :func:`create_fem_config` turns a validated :class:`cdbbm_fx.scene.Scene` into a
 :class:`FEMConfig`: the element, the mesh lines, the interface law with its stiffness
@@ -25,6 +25,7 @@ Choices made here (also in ``docs/reference_fem.md``):
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -166,7 +167,7 @@ def mesh_lines(breaks: npt.ArrayLike, spacing: float) -> npt.NDArray[np.float64]
     """
     b = np.asarray(breaks, dtype=np.float64)
     parts = [b[:1]]
-    for lo, hi in zip(b[:-1], b[1:], strict=True):
+    for lo, hi in itertools.pairwise(b):
         n = max(1, round((hi - lo) / spacing))
         parts.append(np.linspace(lo, hi, n + 1)[1:])
     return np.concatenate(parts)

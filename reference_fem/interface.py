@@ -205,6 +205,8 @@ class SpringResponse(NamedTuple):
         trial: Trial history of the cohesive springs.
         cohesive: Response of the cohesive springs (per area).
         loading: Cohesive springs loading on a softening branch (tangent ≠ secant).
+        regime: Per pair, bit 0: normal spring softening, bit 1: shear spring softening,
+            bit 2: closed (compressed); a change between iterates is a flip.
         stored_energy: Elastic energy stored in the springs on this rank (N·mm).
     """
 
@@ -216,6 +218,7 @@ class SpringResponse(NamedTuple):
     trial: CohesiveState
     cohesive: CohesiveResponse
     loading: npt.NDArray[np.bool_]
+    regime: npt.NDArray[np.int8]
     stored_energy: float
 
 
@@ -299,6 +302,9 @@ class InterfaceSprings:
         kn_t[k] += ac
         kn_s[k] += ac
         energy += 0.5 * float(np.sum(ac * dn[k] ** 2))
+        regime = np.where(dn < 0.0, 4, 0).astype(np.int8)
+        regime[c] += (resp.normal_tangent != resp.normal_secant).astype(np.int8)
+        regime[c] += 2 * (resp.shear_tangent != resp.shear_secant).astype(np.int8)
         return SpringResponse(
             force_value=np.concatenate([fn, -fn, fs, -fs]),
             normal_tangent=kn_t,
@@ -308,27 +314,29 @@ class InterfaceSprings:
             trial=trial,
             cohesive=resp,
             loading=loading,
+            regime=regime,
             stored_energy=energy,
         )
 
     def stiffness_values(
-        self, resp: SpringResponse, secant: npt.NDArray[np.bool_] | None = None
+        self,
+        resp: SpringResponse,
+        normal: FloatArray | None = None,
+        shear: FloatArray | None = None,
     ) -> FloatArray:
         """Stiffness entries at (:attr:`rows`, :attr:`cols`) (N/mm), shape ``(8 n,)``.
 
         Args:
             resp: The response at the current displacement.
-            secant: Mask over pairs that use the secant instead of the consistent tangent
-                (the fallback for springs that flip between loading and unloading), or
-                None for the consistent tangent everywhere.
+            normal: Normal stiffness per pair (N/mm) to use instead of the consistent
+                tangent ``resp.normal_tangent``, or None.
+            shear: Same for the shear stiffness.
 
         Returns:
             The values.
         """
-        kn, ks = resp.normal_tangent, resp.shear_tangent
-        if secant is not None:
-            kn = np.where(secant, resp.normal_secant, kn)
-            ks = np.where(secant, resp.shear_secant, ks)
+        kn = resp.normal_tangent if normal is None else normal
+        ks = resp.shear_tangent if shear is None else shear
         return np.concatenate([kn, -kn, -kn, kn, ks, -ks, -ks, ks])
 
     def pair_mask(self, cohesive_mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:

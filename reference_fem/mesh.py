@@ -87,8 +87,8 @@ def create_arm_arrays(
     upper = np.column_stack([gx.ravel(), gy.ravel()])
     lower = upper * np.array([1.0, -1.0])
     nv = upper.shape[0]
-    i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    i, j = ii.ravel(), jj.ravel()
 
     def vid(ii: npt.NDArray[np.int64], jj: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         return ii * (ny + 1) + jj

@@ -1,0 +1,233 @@
+# SPDX-License-Identifier: MIT
+"""PETSc linear algebra of the FE reference: one matrix whose pattern holds the pairs.
+
+The node-pair springs couple DOFs that the bulk form does not connect (the arms share no
+node). The form's sparsity pattern is extended with the pair couplings *before* the PETSc
+matrix is created (:func:`create_pair_matrix`), so bulk and springs live in one matrix
+without reallocation. PETSc AIJ drops preallocated but unset entries at the final
+assembly, so explicit zeros are written at every pair entry before the first assembly;
+the assembled bulk matrix ``K_b`` (with the Dirichlet rows) is then copied into the
+operator with ``SAME_NONZERO_PATTERN`` at every Newton iteration and only the pair values
+are added (vectorised, ``setValuesLocalCSR``).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from cdbbm_fx._compat import import_dolfinx
+from cdbbm_fx.laws import CohesiveState
+
+from .interface import InterfaceSprings, SpringResponse
+
+__all__ = ["PairSystem", "create_pair_matrix"]
+
+
+def create_pair_matrix(a_form: Any, springs: InterfaceSprings) -> Any:
+    """A PETSc matrix with the pattern of ``a_form`` plus the node-pair couplings.
+
+    Args:
+        a_form: The compiled bulk bilinear form.
+        springs: The springs (their pairs give the extra block couplings).
+
+    Returns:
+        An unassembled ``PETSc.Mat`` (block size 2).
+    """
+    import_dolfinx()
+    import dolfinx
+    from dolfinx import fem
+
+    pattern = fem.create_sparsity_pattern(a_form)
+    lo, up = springs.pairs.lower, springs.pairs.upper
+    for pair in np.column_stack([lo, up]).astype(np.int32):  # set-up only, not a hot path
+        pattern.insert(pair, pair)
+    pattern.finalize()
+    comm = _form_comm(a_form)
+    return dolfinx.cpp.la.petsc.create_matrix(comm, pattern)
+
+
+def _form_comm(a_form: Any) -> Any:
+    """The MPI communicator of a compiled form's mesh."""
+    return a_form.mesh.comm
+
+
+class PairSystem:
+    """Bulk matrix, operator, direct solver and residual of the split specimen.
+
+    Args:
+        a_form: Compiled bulk bilinear form.
+        bcs: Homogeneous Dirichlet conditions.
+        springs: Interface springs assembled on this rank.
+        constrained: Mask over local unrolled DOFs fixed by ``bcs``.
+        fhat: Load pattern (dolfinx Function).
+        lu_package: PETSc direct solver package (``mumps``, ``superlu_dist``, ``petsc``).
+        prefix: PETSc options prefix of the solver.
+    """
+
+    def __init__(
+        self,
+        a_form: Any,
+        bcs: list[Any],
+        springs: InterfaceSprings,
+        constrained: npt.NDArray[np.bool_],
+        fhat: Any,
+        *,
+        lu_package: str,
+        prefix: str,
+    ) -> None:
+        import_dolfinx()
+        from petsc4py import PETSc
+
+        import scipy.sparse as sp
+        from dolfinx import fem
+        from dolfinx.fem import petsc as fpetsc
+
+        self._sp = sp
+        self._PETSc = PETSc
+        V = fhat.function_space
+        self.V = V
+        imap = V.dofmap.index_map
+        self.n_local = (imap.size_local + imap.num_ghosts) * 2
+        self.n_owned = imap.size_local * 2
+        self.springs = springs
+        self.fhat = fhat
+        self.constrained = constrained
+        keep = ~(constrained[springs.rows] | constrained[springs.cols])
+        self._rows = springs.rows[keep]
+        self._cols = springs.cols[keep]
+        self._keep = keep
+        self._force_keep = ~constrained[springs.force_index]
+        self._owned_constrained = np.flatnonzero(constrained[: self.n_owned]).astype(np.int32)
+
+        A = create_pair_matrix(a_form, springs)
+        A.zeroEntries()
+        self._add_values(A, np.zeros(int(np.count_nonzero(keep))))
+        fpetsc.assemble_matrix(A, a_form, bcs)  # type: ignore[arg-type]  # PETSc.Mat overload
+        A.assemble()
+        self.Kb = A.copy()
+        self.A = A
+        self.fspring = fem.Function(V)
+        self.residual_fn = fem.Function(V)
+        self.work = fem.Function(V)
+        self.sol_a = fem.Function(V)
+        self.sol_b = fem.Function(V)
+
+        ksp = PETSc.KSP().create(V.mesh.comm)
+        ksp.setOptionsPrefix(prefix)
+        ksp.setOperators(A)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType(lu_package)
+        ksp.setFromOptions()
+        self.ksp = ksp
+        self.fhat_norm = fhat.x.petsc_vec.norm()
+        self.timings = {"springs": 0.0, "residual": 0.0, "assemble": 0.0, "solve": 0.0}
+        self.solves = 0
+
+    def evaluate(self, u: Any, state: CohesiveState) -> SpringResponse:
+        """Spring response at ``u`` (local array with ghosts) from the converged ``state``."""
+        t = time.perf_counter()
+        resp = self.springs.evaluate(u.x.array, state)
+        self.timings["springs"] += time.perf_counter() - t
+        return resp
+
+    def _add_values(self, A: Any, values: npt.NDArray[np.float64]) -> None:
+        csr = self._sp.csr_matrix(
+            (values, (self._rows, self._cols)), shape=(self.n_local, self.n_local)
+        )
+        itype = self._PETSc.IntType
+        A.setValuesLocalCSR(csr.indptr.astype(itype), csr.indices.astype(itype), csr.data,
+                            addv=self._PETSc.InsertMode.ADD_VALUES)
+
+    def residual(self, u: Any, lam: float, resp: SpringResponse) -> tuple[Any, float]:
+        """Out-of-balance force ``K_b u + f_springs(u) - λ f̂`` (N), zero on fixed DOFs.
+
+        Args:
+            u: Displacement Function (ghosts up to date).
+            lam: Generalized force λ (N).
+            resp: Spring response at ``u``.
+
+        Returns:
+            ``(r, ||r||_2)``: the residual Function (owned values valid) and its norm.
+        """
+        from dolfinx import la
+
+        t = time.perf_counter()
+        fs = self.fspring
+        idx = self.springs.force_index[self._force_keep]
+        vals = resp.force_value[self._force_keep]
+        fs.x.array[:] = np.bincount(idx, weights=vals, minlength=self.n_local)
+        fs.x.scatter_reverse(la.InsertMode.add)
+        r = self.residual_fn
+        rv = r.x.petsc_vec
+        self.Kb.mult(u.x.petsc_vec, rv)
+        rv.axpy(1.0, fs.x.petsc_vec)
+        rv.axpy(-lam, self.fhat.x.petsc_vec)
+        r.x.array[self._owned_constrained] = 0.0
+        norm = rv.norm()
+        self.timings["residual"] += time.perf_counter() - t
+        return r, norm
+
+    def assemble_operator(
+        self,
+        resp: SpringResponse,
+        normal: npt.NDArray[np.float64] | None = None,
+        shear: npt.NDArray[np.float64] | None = None,
+    ) -> None:
+        """Operator = bulk + spring stiffness (consistent tangent unless given per pair).
+
+        Args:
+            resp: Spring response at the current iterate.
+            normal: Normal stiffness per pair (N/mm), or None for the tangent.
+            shear: Shear stiffness per pair (N/mm), or None for the tangent.
+        """
+        t = time.perf_counter()
+        self.Kb.copy(self.A, structure=self._PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
+        values = self.springs.stiffness_values(resp, normal, shear)[self._keep]
+        self._add_values(self.A, values)
+        self.A.assemble()
+        self.ksp.setOperators(self.A)
+        self.timings["assemble"] += time.perf_counter() - t
+
+    def solve(self, rhs: Any, out: Any) -> bool:
+        """Solve ``A out = rhs`` with the current operator; ghosts of ``out`` updated.
+
+        Returns:
+            Whether PETSc reports success and the solution is finite.
+        """
+        t = time.perf_counter()
+        self.ksp.solve(rhs.x.petsc_vec, out.x.petsc_vec)
+        out.x.scatter_forward()
+        self.solves += 1
+        self.timings["solve"] += time.perf_counter() - t
+        ok = int(self.ksp.getConvergedReason()) > 0  # type: ignore[call-overload]
+        finite = bool(np.all(np.isfinite(out.x.array)))
+        return bool(_all_ranks(self.V.mesh.comm, ok and finite))
+
+    def generalized_displacement(self, u: Any) -> float:
+        """``V = f̂^T u`` (mm)."""
+        return float(self.fhat.x.petsc_vec.dot(u.x.petsc_vec))
+
+    def bulk_energy(self, u: Any) -> float:
+        """Elastic energy of the bulk ``½ u^T K_b u`` (N·mm), global."""
+        w = self.work.x.petsc_vec
+        self.Kb.mult(u.x.petsc_vec, w)
+        return 0.5 * float(w.dot(u.x.petsc_vec))
+
+    def destroy(self) -> None:
+        """Free the PETSc objects."""
+        self.ksp.destroy()
+        self.A.destroy()
+        self.Kb.destroy()
+
+
+def _all_ranks(comm: Any, flag: bool) -> bool:
+    """Logical AND of ``flag`` over ``comm``."""
+    from mpi4py import MPI
+
+    return bool(comm.allreduce(bool(flag), op=MPI.LAND))

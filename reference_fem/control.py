@@ -1,0 +1,187 @@
+# SPDX-License-Identifier: MIT
+r"""Load control and step-size adaptation: displacement control and dissipation control.
+
+**Displacement control** prescribes the generalized displacement :math:`V = \hat f^T u`
+(the load-point quantity; the MMB lever displacement), constraint
+:math:`V = V_0 + \Delta V`. It cannot pass a snap-back, where :math:`V` decreases.
+
+**Dissipation-based arc-length control** (Gutiérrez 2004; Verhoosel, Remmers & Gutiérrez
+2009) prescribes the energy dissipated in the step. For a load :math:`\lambda\hat f` and
+an interface whose unloading is secant to the origin (the bilinear law of Eqs. 31–34;
+the contact penalty is elastic), the stored energy is :math:`U = \tfrac12\lambda V`, so
+the dissipation rate is :math:`\dot D = \lambda\dot V - \dot U =
+\tfrac12(\lambda\dot V - \dot\lambda V)`. Integrated over a step with the trapezoidal rule:
+
+.. math::
+
+    \Delta D = \tfrac12(\lambda_0 V_1 - V_0\lambda_1) = \Delta\tau,
+
+a linear constraint in :math:`(u_1, \lambda_1)`: :math:`\alpha = \tfrac12\lambda_0`,
+:math:`\beta = -\tfrac12 V_0`, :math:`\gamma = \Delta\tau`. Dissipation grows
+monotonically as the crack grows, also where :math:`V` and :math:`\lambda` both decrease
+(the ENF snap-back). Before the interface dissipates the constraint is singular, so a run
+starts under displacement control and switches once the dissipation of a step exceeds
+:data:`SWITCH_FRACTION` of the nominal :math:`\Delta\tau` (or when a displacement step
+fails after dissipation has started). A dissipation step that fails on a rising branch
+falls back to displacement control (:meth:`PathFollower.cut`): where the response is
+nearly linear but dissipative (a long process zone softening in shear), a small
+dissipation increment is ill-conditioned while a displacement increment is not.
+
+Step sizes: nominal :math:`\Delta V = V_{max}/N` and
+:math:`\Delta\tau = G_c B (2L - a_0)/N` (``N = fem.steps``: the energy of a crack advance
+of :math:`(2L - a_0)/N`). A cut halves the size; an easy step (at most
+:data:`EASY_ITERATIONS` Newton iterations) grows it by :data:`GROWTH`, up to nominal. A
+dissipation step that moves :math:`V` by more than :data:`MAX_JUMP` nominal displacement
+steps is rejected and cut.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+
+from .newton import Constraint
+
+__all__ = [
+    "COOLDOWN",
+    "EASY_ITERATIONS",
+    "GROWTH",
+    "MAX_JUMP",
+    "MIN_FRACTION",
+    "SWITCH_FRACTION",
+    "ControlMode",
+    "PathFollower",
+]
+
+#: Dissipation of a displacement step, as a fraction of the nominal Δτ, that switches a
+#: path-following run to dissipation control.
+SWITCH_FRACTION = 0.05
+#: Step growth after an easy step.
+GROWTH = 1.5
+#: Newton iterations of an easy step.
+EASY_ITERATIONS = 5
+#: Largest |ΔV| of a dissipation step, in nominal displacement steps.
+MAX_JUMP = 8.0
+#: Smallest step, as a fraction of the nominal one (2^-20), before a run stops.
+MIN_FRACTION = 2.0**-20
+#: Accepted steps after a fallback to displacement control before the dissipation
+#: threshold may switch back (a falling load switches back at once).
+COOLDOWN = 10
+
+
+class ControlMode(Enum):
+    """Constraint of the current step."""
+
+    DISPLACEMENT = "displacement"
+    DISSIPATION = "dissipation"
+
+
+class PathFollower:
+    """Chooses each step's constraint and adapts the step size.
+
+    Args:
+        arc_length: Whether switching to dissipation control is allowed.
+        dV: Nominal displacement step ΔV (mm).
+        dtau: Nominal dissipation step Δτ (N·mm).
+        v_final: Stop displacement steps exactly at this V (mm), or None.
+    """
+
+    def __init__(self, *, arc_length: bool, dV: float, dtau: float,
+                 v_final: float | None = None) -> None:
+        if not (dV > 0.0 and dtau > 0.0):
+            raise ValueError(f"step sizes must be positive, got dV={dV!r}, dtau={dtau!r}")
+        self.arc_length = arc_length
+        self.dV_nominal = dV
+        self.dtau_nominal = dtau
+        self.dV = dV
+        self.dtau = dtau
+        self.v_final = v_final
+        self.mode = ControlMode.DISPLACEMENT
+        self.switched_at: int | None = None
+        self.switches = 0
+        self.cooldown = 0
+
+    def constraint(self, V0: float, lam0: float) -> Constraint:
+        """Constraint of the next step from the converged ``(V0, lam0)`` (mm, N)."""
+        if self.mode is ControlMode.DISSIPATION:
+            return Constraint(0.5 * lam0, -0.5 * V0, self.dtau, "dissipation")
+        target = V0 + self.dV
+        if self.v_final is not None and V0 < self.v_final < target:
+            target = self.v_final
+        return Constraint(1.0, 0.0, target, "displacement")
+
+    def acceptable(self, V0: float, V1: float) -> bool:
+        """Whether a converged step is acceptable (no wild jump under dissipation control)."""
+        if self.mode is ControlMode.DISSIPATION:
+            return abs(V1 - V0) <= MAX_JUMP * self.dV_nominal
+        return True
+
+    def accepted(self, *, step: int, dissipated: float, iterations: int,
+                 all_failed: bool, dlam: float = 0.0) -> None:
+        """Update mode and size after an accepted step.
+
+        Args:
+            step: Index of the accepted step.
+            dissipated: ``½(λ0 V1 − V0 λ1)`` of the step (N·mm).
+            iterations: Newton iterations it took.
+            all_failed: Whether no intact cohesive spring is left.
+            dlam: Change of the generalized force in the step (N).
+        """
+        if self.cooldown > 0:
+            self.cooldown -= 1
+        if self.mode is ControlMode.DISPLACEMENT:
+            if iterations <= EASY_ITERATIONS:
+                self.dV = min(GROWTH * self.dV, self.dV_nominal)
+            wants = dissipated >= SWITCH_FRACTION * self.dtau_nominal
+            if (self.arc_length and not all_failed and wants
+                    and (self.cooldown == 0 or dlam < 0.0)):
+                self._switch(step, dissipated)
+        else:
+            if all_failed:
+                self.mode = ControlMode.DISPLACEMENT
+                return
+            if iterations <= EASY_ITERATIONS:
+                self.dtau = min(GROWTH * self.dtau, self.dtau_nominal)
+
+    def _switch(self, step: int, dissipated: float) -> None:
+        self.mode = ControlMode.DISSIPATION
+        if self.switched_at is None:
+            self.switched_at = step
+        self.switches += 1
+        self.dtau = min(self.dtau_nominal, max(dissipated, self.dtau_nominal / 16.0))
+
+    def cut(self, *, step: int, cuts: int, dissipation_started: bool,
+            last_dissipated: float, last_dV: float = 0.0, last_dlam: float = 0.0) -> bool:
+        """Halve the step after a failed attempt, switching control where that helps.
+
+        A displacement step that fails twice switches to dissipation control (once the
+        interface dissipates); a dissipation step that fails twice on a rising branch
+        (the last step had ΔV > 0 and Δλ > 0) falls back to displacement control for
+        :data:`COOLDOWN` steps, unless the load starts to fall.
+
+        Args:
+            step: Index of the step being attempted.
+            cuts: Cuts of this step so far, including this one.
+            dissipation_started: Whether the interface has dissipated energy.
+            last_dissipated: Dissipation of the last accepted step (N·mm).
+            last_dV: ΔV of the last accepted step (mm).
+            last_dlam: Δλ of the last accepted step (N).
+
+        Returns:
+            False when the step would fall below :data:`MIN_FRACTION` of its nominal
+            size (the path cannot be followed with this control), True otherwise.
+        """
+        if cuts == 2 and self.arc_length:
+            if self.mode is ControlMode.DISPLACEMENT and dissipation_started:
+                self._switch(step, last_dissipated)
+                return True
+            if self.mode is ControlMode.DISSIPATION and last_dV > 0.0 and last_dlam > 0.0:
+                self.mode = ControlMode.DISPLACEMENT
+                self.switches += 1
+                self.cooldown = COOLDOWN
+                self.dV = min(self.dV_nominal, max(last_dV, self.dV_nominal / 16.0))
+                return True
+        if self.mode is ControlMode.DISSIPATION:
+            self.dtau *= 0.5
+            return self.dtau >= MIN_FRACTION * self.dtau_nominal
+        self.dV *= 0.5
+        return self.dV >= MIN_FRACTION * self.dV_nominal
