@@ -21,7 +21,7 @@ import numpy as np
 
 from .analytic import dcb_curve, dcb_propagation_load
 
-__all__ = ["PAPER_TABLE2", "SAMPLE_OPENINGS", "VARIANTS", "run_dcb_study"]
+__all__ = ["FEM_VARIANTS", "PAPER_TABLE2", "SAMPLE_OPENINGS", "VARIANTS", "run_dcb_study"]
 
 #: Openings of the paper's Table 2 [mm].
 SAMPLE_OPENINGS = (0.5, 0.75, 1.0, 1.25, 1.5)
@@ -50,14 +50,20 @@ VARIANTS: dict[str, dict[str, Any]] = {
 }
 
 
+#: Runs of the FE reference (``--method fem``) from the same scenes.
+FEM_VARIANTS: dict[str, dict[str, Any]] = {"fem:sigma_c=70": {}}
+
+
 def _run_one(name: str, overrides: dict[str, Any], root: Path) -> dict[str, Any]:
-    out = root / name.replace("=", "_")
+    method = "fem" if name.startswith("fem:") else "cdbbm"
+    out = root / name.replace("=", "_").replace(":", "_")
     summary = out / "summary.json"
     if summary.is_file():
         done = json.loads(summary.read_text())
         if done.get("status") == "completed":
             return {"name": name, "out": str(out), "reused": True}
-    cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", "dcb", "--out", str(out), "--quiet"]
+    cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", "dcb", "--method", method,
+           "--out", str(out), "--quiet"]
     for key, value in overrides.items():
         cmd += ["--set", f"{key}={value}"]
     t0 = time.perf_counter()
@@ -86,7 +92,7 @@ def run_dcb_study(
         Per variant: parameters, history (delta, load, crack length), the loads and errors
         at the sample openings, peak load, wall time, steps and status.
     """
-    variants = VARIANTS
+    variants = {**VARIANTS, **FEM_VARIANTS}
     root.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     with ThreadPoolExecutor(max_workers=2) as pool:
@@ -127,6 +133,7 @@ def run_dcb_study(
             wall_time_s=summary["wall_time_s"],
             steps=summary["steps"],
             peak_load=summary["peak_load"],
+            method=summary.get("method", "cdbbm"),
             max_energy_residual=summary.get("max_energy_residual"),
             dissipation_ratio=(summary.get("dissipation_check") or {}).get("ratio"),
             crack_length=summary.get("crack_length"),

@@ -184,7 +184,7 @@ def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
 
     figs: dict[str, Path] = {}
     groups = {
-        "fig14": ("sigma_c", ["sigma_c=35", "sigma_c=70", "sigma_c=105"],
+        "fig14": ("sigma_c", ["sigma_c=35", "sigma_c=70", "sigma_c=105", "fem:sigma_c=70"],
                   "DCB, G_Ic = 0.26 N/mm, σc sweep (paper Fig. 14)", ["0.26"]),
         "fig15": ("G_Ic", ["G_Ic=0.13", "sigma_c=70", "G_Ic=0.39"],
                   "DCB, σc = 70 MPa, G_Ic sweep (paper Fig. 15)", ["0.13", "0.26", "0.39"]),
@@ -202,6 +202,10 @@ def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
                 continue
             label = name if name != "sigma_c=70" else (
                 "sigma_c=70 (default)" if key == "fig14" else "G_Ic=0.26 (default)")
+            if name.startswith("fem:"):
+                ax.plot(v["history"]["delta"], v["history"]["load"], "--", lw=1.4,
+                        color="tab:purple", label="FE reference (Xie-Waas), sigma_c=70")
+                continue
             ax.plot(v["history"]["delta"], v["history"]["load"], "-", lw=1.2,
                     label=f"CDBBM {label}")
         ax.set_xlabel("opening Δ [mm]")
@@ -233,10 +237,19 @@ def _dcb_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> 
         ok = all(abs(s["error"]) < (0.03 if s["delta"] < 0.6 else 0.02) for s in v["samples"])
         errs = ", ".join(f"{s['delta']:g}: {100 * s['error']:+.2f} %" for s in v["samples"])
         rows.append([name, v["status"], errs, f"{v['peak_load']:.2f}",
-                     f"{100 * (v['max_energy_residual'] or 0):.2f} %",
+                     "—" if v["max_energy_residual"] is None
+                     else f"{100 * v['max_energy_residual']:.2f} %",
                      f"{v['wall_time_s']:.1f}", "pass" if ok else "FAIL"])
     doc.table(["run", "status", "load error against theory at Δ [mm]", "peak [N]",
                "max energy residual", "wall time [s]", "tolerance"], rows)
+    cd, fe = data["variants"].get("sigma_c=70", {}), data["variants"].get("fem:sigma_c=70", {})
+    if "samples" in cd and "samples" in fe:
+        diffs = [
+            f"{a['delta']:g}: {100 * (a['load'] / b['load'] - 1):+.2f} %"
+            for a, b in zip(cd["samples"], fe["samples"], strict=False)
+        ]
+        doc.paragraph("CDBBM against the FE reference (same scene, σc = 70 MPa), load "
+                      "difference at Δ [mm]: " + ", ".join(diffs) + ".")
     table = data["paper_table2"]
     t_rows = []
     for i, d in enumerate(data["sample_openings"]):
