@@ -125,14 +125,11 @@ class QuasiStaticCrackStepper:
                 while t_done < t_target * (1 - 1e-12):
                     span = (t_target - t_done) / 2**cuts
                     t_new = t_done + span
-                    committed = coh.springs
                     ok, its = False, 0
                     if self.method == "newton":
                         ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
                         if not ok:  # a local snap-back: relax into the next stable state
                             self.fallbacks += 1
-                            coh.springs = committed
-                            coh._entries = None
                             coh.reset_trial()
                             self._restore(x)
                     if not ok:
@@ -152,8 +149,6 @@ class QuasiStaticCrackStepper:
                         on_step(last)
                         cuts = max(0, cuts - 1)  # let the step grow back after a cut
                         continue
-                    coh.springs = committed
-                    coh._entries = None
                     coh.reset_trial()
                     self._restore(x)
                     cuts += 1

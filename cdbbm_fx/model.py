@@ -43,7 +43,7 @@ from .terms import (
 )
 from .terms.fixed_points import create_fixed_points
 
-__all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult", "run_scene"]
+__all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult"]
 
 FRACTURE_COLUMNS = (
     "step",
@@ -542,8 +542,3 @@ class _FracturePlan(_PlanBase):
                 summary["factorizations"] = self.stepper.solver.factorizations
                 summary["linear_solves"] = self.stepper.solver.solves
                 summary["krylov_iterations"] = self.stepper.solver.krylov_iterations
-
-
-def run_scene(scene: Scene, out_dir: Path | None = None, *, progress: bool = False) -> RunResult:
-    """Build the CDBBM model of ``scene`` and run it (convenience)."""
-    return CDBBMModel(scene).run(out_dir, progress=progress)

@@ -25,10 +25,12 @@ from .kinematics import NUM_UNKNOWNS, displacement_modes
 __all__ = [
     "GROUND",
     "SpringSet",
+    "add_cell_vectors",
     "compute_spring_displacements",
     "compute_spring_energy",
     "compute_spring_forces",
     "create_spring_matrix_entries",
+    "split_normal_shear",
 ]
 
 GROUND = -1
@@ -130,6 +132,26 @@ def compute_spring_displacements(
     return d
 
 
+def split_normal_shear(
+    normals: npt.NDArray[np.float64], d: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Components ``(n·d, t·d)`` of vectors ``d`` ``(n, 2)``; t is n turned by +90°."""
+    dn = normals[:, 0] * d[:, 0] + normals[:, 1] * d[:, 1]
+    ds = -normals[:, 1] * d[:, 0] + normals[:, 0] * d[:, 1]
+    return dn, ds
+
+
+def add_cell_vectors(
+    f: npt.NDArray[np.float64],
+    cell_blocks: npt.NDArray[np.int32],
+    cells: npt.NDArray[np.int32],
+    vectors: npt.NDArray[np.float64],
+) -> None:
+    """Add per-cell 6-vectors ``(n, 6)`` to the local DOF array ``f`` (duplicates summed)."""
+    dofs = cell_blocks[cells][:, None] * NUM_UNKNOWNS + np.arange(NUM_UNKNOWNS)
+    np.add.at(f, dofs.ravel(), vectors.ravel())
+
+
 def compute_spring_forces(
     springs: SpringSet,
     centroids: npt.NDArray[np.float64],
@@ -144,14 +166,11 @@ def compute_spring_forces(
     Ti, _, D = _operators(springs, centroids)
     fe = np.einsum("nki,nkl,nl->ni", Ti, D, targets)
     f = np.zeros(num_dofs)
-    dofs = cell_blocks[springs.cells[:, 0]][:, None] * NUM_UNKNOWNS + np.arange(NUM_UNKNOWNS)
-    np.add.at(f, dofs.ravel(), fe.ravel())
+    add_cell_vectors(f, cell_blocks, springs.cells[:, 0], fe)
     return f
 
 
 def compute_spring_energy(springs: SpringSet, d: npt.NDArray[np.float64]) -> float:
     """Strain energy ``Σ ½ k_n (n·d)² + ½ k_s (t·d)²`` [N·mm] of springs with displacements d."""
-    n = springs.normals
-    dn = np.einsum("ni,ni->n", n, d)
-    ds = -n[:, 1] * d[:, 0] + n[:, 0] * d[:, 1]
+    dn, ds = split_normal_shear(springs.normals, d)
     return float(0.5 * np.sum(springs.k_normal * dn**2 + springs.k_shear * ds**2))

@@ -38,7 +38,13 @@ from ..laws import (
     dissipated_energy_density,
     evaluate_cohesive,
 )
-from ..springs import SpringSet, compute_spring_displacements, create_spring_matrix_entries
+from ..springs import (
+    SpringSet,
+    add_cell_vectors,
+    compute_spring_displacements,
+    create_spring_matrix_entries,
+    split_normal_shear,
+)
 from .base import Operator
 from .spring_term import SpringTermBase, add_coo_to_petsc
 
@@ -118,6 +124,7 @@ class CohesiveTerm(SpringTermBase):
         self.areas = areas
         self.reach = reach
         self.initial = springs
+        self._committed_springs = springs
         self.state = CohesiveState.intact(springs.size)
         self.trial = self.state.copy()
         self.damage = np.zeros(springs.size)
@@ -138,11 +145,9 @@ class CohesiveTerm(SpringTermBase):
         """Normal and shear openings δ_n, δ_s [mm] (Eqs. 22 and 26, linearised)."""
         d = compute_spring_displacements(
             self.initial, self.ctx.topology.centroids, self.ctx.cell_unknowns(unknowns)
-        )  # d = u_i − u_j
-        n = self.initial.normals
-        normal = -(n[:, 0] * d[:, 0] + n[:, 1] * d[:, 1])
-        shear = -(-n[:, 1] * d[:, 0] + n[:, 0] * d[:, 1])
-        return normal, shear
+        )  # d = u_i − u_j, openings are measured from i to j
+        normal, shear = split_normal_shear(self.initial.normals, d)
+        return -normal, -shear
 
     # -- law ------------------------------------------------------------------------------
     def update(self, unknowns: npt.NDArray[np.float64], *, monotone: bool = True) -> float:
@@ -251,7 +256,7 @@ class CohesiveTerm(SpringTermBase):
         self._set_newton_stiffness()
 
     def _scatter_pair_forces(self, force: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        from ..kinematics import NUM_UNKNOWNS, displacement_modes
+        from ..kinematics import displacement_modes
 
         topo, blocks = self.ctx.topology, self.ctx.cell_blocks
         ci, cj = self.initial.cells[:, 0], self.initial.cells[:, 1]
@@ -259,9 +264,8 @@ class CohesiveTerm(SpringTermBase):
         fi = -np.einsum("nki,nk->ni", displacement_modes(pts, topo.centroids[ci]), force)
         fj = np.einsum("nki,nk->ni", displacement_modes(pts, topo.centroids[cj]), force)
         q = np.zeros(self.ctx.num_local_dofs)
-        local = np.arange(NUM_UNKNOWNS)
-        np.add.at(q, (blocks[ci][:, None] * NUM_UNKNOWNS + local).ravel(), fi.ravel())
-        np.add.at(q, (blocks[cj][:, None] * NUM_UNKNOWNS + local).ravel(), fj.ravel())
+        add_cell_vectors(q, blocks, ci, fi)
+        add_cell_vectors(q, blocks, cj, fj)
         return q
 
     @override
@@ -278,13 +282,16 @@ class CohesiveTerm(SpringTermBase):
         return float(np.sum(self.areas[alive] * density[alive]))
 
     def commit(self) -> None:
-        """Accept the trial history of the converged step."""
+        """Accept the trial history (and the stiffness) of the converged step."""
         self.state = self.trial.copy()
+        self._committed_springs = self.springs
         self._reset_flips()
 
     def reset_trial(self) -> None:
-        """Discard the trial history (a step cut) and restore the committed stiffness."""
+        """Discard the trial history (a failed attempt) and restore the committed stiffness."""
         self.trial = self.state.copy()
+        self.springs = self._committed_springs
+        self._entries = None
         self._reset_flips()
 
     def _reset_flips(self) -> None:

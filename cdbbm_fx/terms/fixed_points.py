@@ -21,6 +21,7 @@ from ..springs import (
     SpringSet,
     compute_spring_displacements,
     compute_spring_forces,
+    split_normal_shear,
 )
 from .base import Operator
 from .spring_term import SpringTermBase
@@ -121,8 +122,7 @@ class FixedPointTerm(SpringTermBase):
         )
         n = self.springs.normals
         t = np.column_stack([-n[:, 1], n[:, 0]])
-        dn = np.einsum("ni,ni->n", n, d)
-        dt = np.einsum("ni,ni->n", t, d)
+        dn, dt = split_normal_shear(n, d)
         return -(self.springs.k_normal * dn)[:, None] * n - (self.springs.k_shear * dt)[:, None] * t
 
     @override

@@ -15,7 +15,8 @@ import numpy.typing as npt
 
 from .._mpi import allreduce_array
 from ..context import SubBlockContext
-from ..kinematics import NUM_UNKNOWNS, displacement_modes
+from ..kinematics import displacement_modes
+from ..springs import add_cell_vectors
 from ..topology import locate_points
 from .base import Operator, TermBase, UFLTermBase
 
@@ -105,8 +106,7 @@ class PointLoadTerm(TermBase):
         T = displacement_modes(pts, ctx.topology.centroids[cells])
         fe = np.einsum("nki,nk->ni", T, forces)
         self._unit = np.zeros(ctx.num_local_dofs)
-        dofs = ctx.cell_blocks[cells][:, None] * NUM_UNKNOWNS + np.arange(NUM_UNKNOWNS)
-        np.add.at(self._unit, dofs.ravel(), fe.ravel())
+        add_cell_vectors(self._unit, ctx.cell_blocks, cells, fe)
         self._factor = load_factor
         self._count = loads.shape[0]
 
