@@ -29,6 +29,7 @@ import numpy.typing as npt
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
+from .terms.contact import ContactTerm
 
 __all__ = ["CrackStepState", "QuasiStaticCrackStepper", "StepFailure"]
 
@@ -46,6 +47,7 @@ class CrackStepState(NamedTuple):
         unknowns: Local DOF array (with ghosts).
         iterations: Secant iterations of this step (all attempts).
         cuts: Step halvings needed by this step.
+        open_close: Open–close iterations of this step (0 without contact).
     """
 
     step: int
@@ -53,6 +55,7 @@ class CrackStepState(NamedTuple):
     unknowns: npt.NDArray[np.float64]
     iterations: int
     cuts: int
+    open_close: int = 0
 
 
 class QuasiStaticCrackStepper:
@@ -68,6 +71,8 @@ class QuasiStaticCrackStepper:
         prefix: PETSc options prefix.
         lu_package: Direct solver package.
         timer: Where phase times go.
+        contact: The contact term, or None (no contact search at all).
+        max_open_close: Open–close iterations per attempt before the step is cut.
     """
 
     def __init__(
@@ -84,8 +89,13 @@ class QuasiStaticCrackStepper:
         prefix: str,
         lu_package: str,
         timer: TermTimer,
+        contact: ContactTerm | None = None,
+        max_open_close: int = 20,
     ) -> None:
         self.system = system
+        self.contact = contact
+        self.max_open_close = max_open_close
+        self.penetration_exceeded = 0
         self.cohesive = cohesive
         self.times = list(times)
         self.num_steps = len(self.times)
@@ -114,6 +124,7 @@ class QuasiStaticCrackStepper:
         b, x = sys_.create_vector(), sys_.create_vector()
         self._work = (sys_.create_vector(), sys_.create_vector(), sys_.create_vector(),
                       sys_.create_vector())
+        x.copy(self._work[3])  # the committed solution (zero)
         A = base.duplicate(copy=True)
         solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
                                     lu_package=self.lu_package)
@@ -125,31 +136,27 @@ class QuasiStaticCrackStepper:
                 while t_done < t_target * (1 - 1e-12):
                     span = (t_target - t_done) / 2**cuts
                     t_new = t_done + span
-                    ok, its = False, 0
-                    if self.method == "newton":
-                        ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
-                        if not ok:  # a local snap-back: relax into the next stable state
-                            self.fallbacks += 1
-                            coh.reset_trial()
-                            self._restore(x)
-                    if not ok:
-                        ok, more = self._attempt_secant(
-                            t_new, base, reference, A, solver, b, x,
-                            max_iterations=self.max_iterations * (10 if its else 1),
-                        )
-                        its += more
+                    if self.contact is not None:
+                        base, A = self._begin_contact_step(base, A, reference)
+                    ok, its, oc = self._attempt(t_new, base, reference, A, solver, b, x)
                     self.total_iterations += its
                     if ok:
                         coh.commit()
+                        if self.contact is not None:
+                            with x.localForm() as loc:
+                                self.contact.commit(np.asarray(loc.array))
+                        x.copy(self._work[3])
                         t_done = t_new
                         step += 1
                         with x.localForm() as loc:
                             unknowns = np.array(loc.array, copy=True)
-                        last = CrackStepState(step, t_new, unknowns, its, cuts)
+                        last = CrackStepState(step, t_new, unknowns, its, cuts, oc)
                         on_step(last)
                         cuts = max(0, cuts - 1)  # let the step grow back after a cut
                         continue
                     coh.reset_trial()
+                    if self.contact is not None:
+                        self.contact.reset_trial()
                     self._restore(x)
                     cuts += 1
                     self.total_cuts += 1
@@ -164,6 +171,70 @@ class QuasiStaticCrackStepper:
             for obj in (solver, base, A, b, x, *self._work):
                 obj.destroy()
         return last
+
+    def _attempt(
+        self, t_new: float, base: Any, reference: Any, A: Any, solver: ReusedFactorSolver,
+        b: Any, x: Any,
+    ) -> tuple[bool, int, int]:
+        """One attempt at ``t_new``: the cohesive iteration inside the open–close loop.
+
+        Returns (converged, cohesive iterations, open–close iterations).
+        """
+        coh, contact = self.cohesive, self.contact
+        its_total, rounds = 0, 0
+        while True:
+            ok, its = False, 0
+            if self.method == "newton":
+                ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
+                if not ok:  # a local snap-back: relax into the next stable state
+                    self.fallbacks += 1
+                    coh.reset_trial()
+                    if contact is not None:
+                        contact.reset_trial()
+                    self._restore(x)
+                    rounds = 0
+            if not ok:
+                ok, more = self._attempt_secant(
+                    t_new, base, reference, A, solver, b, x,
+                    max_iterations=self.max_iterations * (10 if its else 1),
+                )
+                its += more
+            its_total += its
+            if not ok or contact is None:
+                return ok, its_total, rounds
+            rounds += 1
+            with x.localForm() as loc:
+                changes = contact.check(np.asarray(loc.array))
+            if changes == 0:
+                with x.localForm() as loc:
+                    penetration = contact.penetration(np.asarray(loc.array))
+                if penetration > contact.penetration_tolerance:
+                    self.penetration_exceeded += 1
+                return True, its_total, rounds
+            if rounds >= self.max_open_close:
+                return False, its_total, rounds
+
+    def _begin_contact_step(self, base: Any, A: Any, reference: Any) -> tuple[Any, Any]:
+        """Detect contacts at the committed state; rebuild the matrices if pairs are new."""
+        contact = self.contact
+        assert contact is not None
+        t0 = time.perf_counter()
+        with self._work[3].localForm() as loc:
+            contact.begin_step(np.asarray(loc.array))
+        if contact.needs_new_pattern:  # a vertex slid onto an edge outside the reserved pairs
+            contact.needs_new_pattern = False
+            sys_ = self.system
+            spare = self.cohesive.springs
+            self.cohesive.springs = reference  # ``base`` holds the reference stiffness
+            self.cohesive._entries = None
+            base.destroy()
+            A.destroy()
+            base = sys_.assemble(sys_.create_matrix(), Operator.STIFFNESS)
+            A = base.duplicate(copy=True)
+            self.cohesive.springs = spare
+            self.cohesive._entries = None
+        self.timer.add("contact:detect", time.perf_counter() - t0)
+        return base, A
 
     def _restore(self, x: Any) -> None:
         """Reset ``x`` to the last committed solution (after a failed attempt)."""
@@ -181,15 +252,13 @@ class QuasiStaticCrackStepper:
     ) -> tuple[bool, int]:
         """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a)."""
         sys_, coh, timer = self.system, self.cohesive, self.timer
-        r, dx, q, committed = self._work
-        x.copy(committed)
+        r, dx, q, _ = self._work
         sys_.assemble_rhs(b, t_new)
         b_norm = b.norm()
         r_norm = self._residual(x, base, b, r, q)
         for it in range(1, self.max_iterations + 1):
             if it > 1 and r_norm <= self.residual_tolerance * b_norm:
-                x.copy(committed)  # the history at x is already the linearised one
-                return True, it - 1
+                return True, it - 1  # the history at x is already the linearised one
             coh.register_iterate()
             self._assemble_operator(A, base, reference)
             t0 = time.perf_counter()
@@ -215,6 +284,8 @@ class QuasiStaticCrackStepper:
         t0 = time.perf_counter()
         base.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
         self.cohesive.add_matrix_change(A, reference)
+        if self.contact is not None:
+            self.contact.add_contact_matrix(A)
         A.assemble()
         self.timer.add("assemble:cohesive", time.perf_counter() - t0)
 
@@ -226,6 +297,8 @@ class QuasiStaticCrackStepper:
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         with x.localForm() as loc:
             q_local = self.cohesive.linearize(np.asarray(loc.array))
+            if self.contact is not None:
+                q_local = q_local + self.contact.internal_force(np.asarray(loc.array))
         with q.localForm() as loc:
             loc.array[:] = q_local
         q.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
@@ -250,6 +323,9 @@ class QuasiStaticCrackStepper:
 
         sys_, coh, timer = self.system, self.cohesive, self.timer
         sys_.assemble_rhs(b, t_new)
+        if self.contact is not None:  # the contact springs' constant part and friction
+            f_c = -self.contact.internal_force(np.zeros(sys_.ctx.num_local_dofs))
+            b.array[:] += f_c[: b.getLocalSize()]  # contact is serial: every DOF is owned
         for it in range(1, max_iterations + 1):
             self._assemble_operator(A, base, reference)
             t0 = time.perf_counter()
@@ -260,6 +336,5 @@ class QuasiStaticCrackStepper:
                 change = coh.update(np.asarray(loc.array), monotone=self.monotone)
             timer.add("update:cohesive", time.perf_counter() - t0)
             if change <= self.tolerance:
-                x.copy(self._work[3])
                 return True, it
         return False, max_iterations

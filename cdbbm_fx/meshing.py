@@ -86,7 +86,51 @@ def create_mesh(scene: Scene, comm: Any) -> MeshData:
         return _read_msh(scene, comm)
     if scene.case == "cantilever":
         return _cantilever_mesh(scene, comm)
+    if scene.case == "blocks":
+        return _blocks_mesh(scene, comm)
     return _specimen_mesh(scene, comm)
+
+
+def _blocks_mesh(scene: Scene, comm: Any) -> MeshData:
+    """The blocks case: one grid of quadrilateral sub-blocks per ``geometry.blocks`` entry.
+
+    Every block has its own vertices, so separate blocks share no facet and meet only in
+    contact. Facets on the lowest bottom line are tagged :data:`FIXED`.
+    """
+    import_dolfinx()
+    import basix.ufl
+    import ufl
+    from dolfinx import mesh as dmesh
+
+    boxes = np.array(scene.geometry.blocks, dtype=np.float64).reshape(-1, 4)
+    m = scene.mesh
+    if m.type != "rect":
+        raise SceneError(f"mesh.type = {m.type!r}: the blocks case meshes rectangles (rect)")
+    xs, cells, offset = [], [], 0
+    for x0, y0, x1, y1 in boxes:
+        nx = max(1, round((x1 - x0) / m.dx))
+        ny = max(1, round((y1 - y0) / m.dy))
+        gx, gy = np.meshgrid(np.linspace(x0, x1, nx + 1), np.linspace(y0, y1, ny + 1))
+        xs.append(np.column_stack([gx.ravel(), gy.ravel()]))
+        i, j = np.meshgrid(np.arange(nx), np.arange(ny))
+        v0 = (j * (nx + 1) + i).ravel() + offset
+        # dolfinx's quadrilateral vertex order: (0,0), (1,0), (0,1), (1,1)
+        cells.append(np.column_stack([v0, v0 + 1, v0 + nx + 1, v0 + nx + 2]))
+        offset += (nx + 1) * (ny + 1)
+    if comm.rank == 0:
+        x, c = np.concatenate(xs), np.concatenate(cells).astype(np.int64)
+    else:
+        x, c = np.empty((0, 2)), np.empty((0, 4), dtype=np.int64)
+    domain = ufl.Mesh(basix.ufl.element("Lagrange", "quadrilateral", 1, shape=(2,)))
+    msh = dmesh.create_mesh(comm, c, domain, x, partitioner=shared_facet_partitioner())
+    fdim = msh.topology.dim - 1
+    msh.topology.create_connectivity(fdim, msh.topology.dim)
+    ymin = float(boxes[:, 1].min())
+    tol = 1e-9 * float(np.ptp(boxes[:, [0, 2]]) + np.ptp(boxes[:, [1, 3]]))
+    bottom = dmesh.locate_entities_boundary(msh, fdim, lambda p: np.abs(p[1] - ymin) < tol)
+    facet_tags = dmesh.meshtags(msh, fdim, np.sort(bottom).astype(np.int32),
+                                np.full(bottom.size, FIXED, np.int32))
+    return MeshData(msh, None, facet_tags, FIXED, -1)
 
 
 def _cantilever_mesh(scene: Scene, comm: Any) -> MeshData:

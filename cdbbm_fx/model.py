@@ -26,7 +26,7 @@ from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
 from .scene import Scene, SceneError
-from .specimens import FractureSpecimen, create_dcb
+from .specimens import FractureSpecimen, create_specimen
 from .stepping import DDAStepper, StepState, solve_static
 from .system import SubBlockSystem, TermTimer
 from .terms import (
@@ -41,6 +41,7 @@ from .terms import (
     TractionTerm,
     create_bonding_springs,
 )
+from .terms.contact import ContactTerm
 from .terms.fixed_points import create_fixed_points
 
 __all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult"]
@@ -61,6 +62,8 @@ FRACTURE_COLUMNS = (
     "dissipated_energy",
     "energy_residual",
 )
+
+CONTACT_COLUMNS = ("open_close", "contacts_closed", "penetration", "friction_dissipation")
 
 HISTORY_COLUMNS = (
     "step",
@@ -131,11 +134,16 @@ class CDBBMModel:
         t0 = time.perf_counter()
         self.load_factor = _load_factor(scene)
         self.specimen: FractureSpecimen | None = None
+        self.contact: ContactTerm | None = None
         if scene.case == "cantilever":
             self.terms = self._create_terms()
+        elif scene.case == "blocks":
+            self.terms = self._create_block_terms()
         else:
-            self.specimen = create_dcb(self.ctx)
-            self.terms = self.specimen.terms
+            self.specimen = create_specimen(self.ctx)
+            self.terms = list(self.specimen.terms)
+            if self.specimen.contact is not None:  # for the sparsity pattern and the summary
+                self.terms.append(self.specimen.contact)
         self.timer.add("setup:terms", time.perf_counter() - t0)
         self.system = SubBlockSystem(self.ctx, self.terms, self.timer)
 
@@ -173,6 +181,41 @@ class CDBBMModel:
             terms.append(InertiaTerm(ctx))
         if scene.effects.gravity:
             terms.append(BodyForceTerm(ctx, self.load_factor))
+        return terms
+
+    def _create_block_terms(self) -> list[TermBase]:
+        """Blocks in contact: bonding inside each block, contact between them (DDA)."""
+        from .contact.surface import create_contact_surface
+        from .terms.contact import ContactTerm, create_contact_law
+
+        ctx, scene = self.ctx, self.scene
+        E, B = scene.material.E, scene.geometry.thickness
+        k_fix = scene.supports.stiffness * E * B
+        terms: list[TermBase] = [
+            ElasticityTerm(ctx),
+            BondingTerm(ctx, create_bonding_springs(ctx)),
+            FixedPointTerm(ctx, create_fixed_points(ctx, self.mesh_data.fixed_tag, k_fix)),
+        ]
+        if scene.loading.point_loads:
+            terms.append(
+                PointLoadTerm(ctx, np.array(scene.loading.point_loads), self.load_factor)
+            )
+        if scene.effects.inertia:
+            terms.append(InertiaTerm(ctx))
+        if scene.effects.gravity:
+            terms.append(BodyForceTerm(ctx, self.load_factor))
+        if scene.effects.contact:
+            c = scene.contact
+            height = float(np.ptp(ctx.topology.polygons[:, :, 1], axis=1).min())
+            surface = create_contact_surface(
+                ctx.topology, np.zeros(0, np.int64), np.zeros(0, np.int64)
+            )
+            self.contact = ContactTerm(
+                ctx, surface, create_contact_law(ctx),
+                search_distance=c.search_distance or 0.25 * height,
+                penetration_tolerance=c.penetration_tolerance * height,
+            )
+            terms.append(self.contact)
         return terms
 
     def _prescribed_root(
@@ -234,7 +277,12 @@ class CDBBMModel:
         t_start = time.perf_counter()
         if out_dir is not None and rank0:
             out_dir.mkdir(parents=True, exist_ok=True)
-        plan = _FracturePlan(self) if self.specimen is not None else _BeamPlan(self)
+        if self.specimen is not None:
+            plan: _PlanBase = _FracturePlan(self)
+        elif scene.case == "blocks":
+            plan = _BlocksPlan(self)
+        else:
+            plan = _BeamPlan(self)
         writer = HistoryWriter(
             out_dir / "history.csv" if (out_dir is not None and rank0) else None, plan.columns
         )
@@ -450,6 +498,11 @@ class _FracturePlan(_PlanBase):
         t_end = scene.loading.max_delta / scene.loading.rate
         self.times = np.linspace(0.0, t_end, scene.loading.steps + 1)[1:]
         self.num_steps = len(self.times)
+        spec = model.specimen
+        assert spec is not None
+        self.columns = FRACTURE_COLUMNS + tuple(spec.extra)
+        if spec.contact is not None:
+            self.columns += CONTACT_COLUMNS
         self.work = 0.0
         self.previous = (0.0, 0.0)  # (prescribed opening, load)
         self.stepper: QuasiStaticCrackStepper | None = None
@@ -467,6 +520,7 @@ class _FracturePlan(_PlanBase):
             tolerance=s.tolerance, max_cuts=s.max_cuts, method=s.nonlinear,
             prefix=s.petsc_prefix,
             lu_package=s.lu_package, timer=m.timer,
+            contact=spec.contact, max_open_close=m.scene.contact.max_open_close,
         )
         self.stepper.run(on_step)
 
@@ -487,10 +541,13 @@ class _FracturePlan(_PlanBase):
         )
         dissipated = spec.cohesive.dissipated_energy()
         damaged, failed = spec.cohesive.counts()
+        contact = spec.contact
+        if contact is not None:  # its spring energy is in ``elastic`` (a stiffness term)
+            dissipated += contact.friction_dissipation
         residual = self.work - elastic - dissipated
         scale = max(abs(self.work), 1e-300)
         self.max_residual = max(self.max_residual, abs(residual) / scale)
-        return {
+        row = {
             "step": state.step,
             "time": t,
             "delta": spec.delta(state.unknowns),
@@ -506,6 +563,17 @@ class _FracturePlan(_PlanBase):
             "dissipated_energy": dissipated,
             "energy_residual": residual,
         }
+        for name, measure in spec.extra.items():
+            row[name] = measure(state.unknowns, t)
+        if contact is not None:
+            counts = contact.counts()
+            row.update({
+                "open_close": state.open_close,
+                "contacts_closed": counts["sliding"] + counts["locked"],
+                "penetration": contact.penetration(state.unknowns),
+                "friction_dissipation": contact.friction_dissipation,
+            })
+        return row
 
     def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
         spec, hist = self.model.specimen, result.history
@@ -538,7 +606,117 @@ class _FracturePlan(_PlanBase):
             summary["nonlinear_iterations"] = self.stepper.total_iterations
             summary["step_cuts"] = self.stepper.total_cuts
             summary["secant_fallbacks"] = self.stepper.fallbacks
+            contact = self.model.specimen.contact if self.model.specimen else None
+            if contact is not None:
+                summary["contact"] = {
+                    "open_close_iterations": contact.open_close_iterations,
+                    "detections": contact.detections,
+                    "max_penetration": contact.max_penetration,
+                    "penetration_tolerance": contact.penetration_tolerance,
+                    "steps_over_penetration_tolerance": self.stepper.penetration_exceeded,
+                    "pattern_rebuilds": contact.pattern_rebuilds,
+                    "friction_dissipation": contact.friction_dissipation,
+                }
             if self.stepper.solver is not None:
                 summary["factorizations"] = self.stepper.solver.factorizations
                 summary["linear_solves"] = self.stepper.solver.solves
                 summary["krylov_iterations"] = self.stepper.solver.krylov_iterations
+
+
+class _BlocksPlan(_PlanBase):
+    """Blocks in contact: DDA steps (or one static solve) with the open–close iteration.
+
+    ``delta`` is the mean x-displacement of the last block of ``geometry.blocks`` [mm] and
+    ``delta_y`` its mean y-displacement; ``load`` is the total normal contact force [N].
+    """
+
+    columns = (
+        "step", "time", "delta", "delta_y", "load", "external_work", "elastic_energy",
+        "kinetic_energy", "friction_dissipation", "open_close", "cuts", "contacts_closed",
+        "penetration",
+    )
+
+    def __init__(self, model: CDBBMModel) -> None:
+        super().__init__(model)
+        scene, ctx = model.scene, model.ctx
+        box = np.array(scene.geometry.blocks[-1], dtype=np.float64)
+        c = ctx.topology.centroids[: ctx.topology.num_owned]
+        inside = ((c[:, 0] > box[0]) & (c[:, 0] < box[2]) & (c[:, 1] > box[1])
+                  & (c[:, 1] < box[3]))
+        self.last_block = np.flatnonzero(inside)
+        self.stepper: Any = None
+
+    def execute(self, on_step: Callable[[Any], None]) -> None:
+        from .contact_stepping import ContactStepper
+        from .stepping import DDAStepper, solve_static
+
+        m, s = self.model, self.model.scene.solver
+        if m.contact is None:  # no contact: the plain static solve or DDA steps
+            if m.scene.effects.inertia:
+                stepper = DDAStepper(
+                    m.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
+                    prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
+                )
+                self.num_steps = stepper.num_steps
+                stepper.run(on_step)
+            else:
+                on_step(solve_static(m.system, prefix=s.petsc_prefix,
+                                     lu_package=s.lu_package, timer=m.timer))
+            return
+        self.stepper = ContactStepper(
+            m.system, m.contact, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
+            max_open_close=m.scene.contact.max_open_close, max_cuts=s.max_cuts,
+            prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
+        )
+        self.num_steps = self.stepper.num_steps
+        self.stepper.run(on_step)
+
+    def _mean_translation(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        ctx = self.model.ctx
+        cu = ctx.cell_unknowns(unknowns)[self.last_block, :2]
+        w = ctx.topology.areas[self.last_block]
+        local = np.array([*(w @ cu), w.sum()])
+        total = allreduce_array(self.model.comm, local)
+        return total[:2] / max(total[2], 1e-300)
+
+    def record(self, state: Any) -> dict[str, float]:
+        contact = self.model.contact
+        u = self._mean_translation(state.unknowns)
+        row = {
+            "step": state.step,
+            "time": state.time,
+            "delta": float(u[0]),
+            "delta_y": float(u[1]),
+            "load": 0.0,
+            "external_work": state.external_work,
+            "elastic_energy": state.elastic_energy,
+            "kinetic_energy": state.kinetic_energy,
+            "friction_dissipation": 0.0,
+            "open_close": getattr(state, "open_close", 0),
+            "cuts": getattr(state, "cuts", 0),
+            "contacts_closed": 0,
+            "penetration": 0.0,
+        }
+        if contact is not None:
+            _, forces = contact.normal_forces()
+            counts = contact.counts()
+            row.update({
+                "load": float(forces.sum()),
+                "friction_dissipation": contact.friction_dissipation,
+                "contacts_closed": counts["sliding"] + counts["locked"],
+                "penetration": contact.penetration(state.unknowns),
+            })
+        return row
+
+    def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
+        contact = self.model.contact
+        if contact is not None:
+            summary["contact"] = {
+                "open_close_iterations": contact.open_close_iterations,
+                "step_cuts": self.stepper.total_cuts if self.stepper is not None else 0,
+                "max_penetration": contact.max_penetration,
+                "penetration_tolerance": contact.penetration_tolerance,
+                "pattern_rebuilds": contact.pattern_rebuilds,
+                "friction_dissipation": contact.friction_dissipation,
+                "final_states": contact.counts(),
+            }

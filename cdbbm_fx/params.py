@@ -212,6 +212,11 @@ class Geometry(SectionBase):
     )
     a0: float = param(9.0, "mm", "pre-crack length a0", low=0, typical=(1e-3, 1e4))
     lever_c: float = param(13.1, "mm", "MMB lever length c", low=0, low_open=True)
+    blocks: tuple[Any, ...] = param(
+        ((0.0, 0.0, 10.0, 2.0), (3.0, 2.0, 7.0, 4.0)), "mm",
+        "blocks case: rectangles [x0, y0, x1, y1], each meshed into sub-blocks and bonded "
+        "inside; separate blocks meet only through contact; the lowest block's bottom is fixed",
+    )
 
 
 @dataclass(frozen=True)
@@ -327,8 +332,31 @@ class Contact(SectionBase):
     """DDA contact on boundaries and crack faces (paper Sec. 6, modules 2–3)."""
 
     section: ClassVar[str] = "contact"
-    stiffness: float = param(1.0, "-", "contact penalty as a multiple of E·B", low=0, low_open=True)
+    stiffness: float = param(
+        1.0, "-", "normal penalty per contact as a multiple of E·B (paper Sec. 6: about E)",
+        low=0, low_open=True,
+    )
+    shear_ratio: float = param(
+        1.0, "-", "shear penalty of a locked contact over the normal penalty", low=0,
+        low_open=True,
+    )
     friction_angle: float = param(0.0, "deg", "Coulomb friction angle", low=0, high=89)
+    cohesion: float = param(0.0, "MPa", "contact cohesion (shear held at zero normal force)",
+                            low=0)
+    search_distance: float = param(
+        0.0, "mm", "largest gap still detected as a contact (0: a quarter of the smallest "
+        "sub-block height)", low=0,
+    )
+    penetration_tolerance: float = param(
+        1.0e-3, "-", "largest accepted penetration as a fraction of the smallest sub-block "
+        "height", low=0, low_open=True, high=1,
+    )
+    max_open_close: int = param(
+        20, "-", "open–close iterations per step before the step is cut", low=1
+    )
+    boundary: bool = param(
+        True, "-", "whether the outer boundary takes part in contact (crack faces always do)"
+    )
 
 
 @dataclass(frozen=True)
@@ -349,6 +377,9 @@ class Loading(SectionBase):
     )
     gravity: float = param(
         -9.81e-3, "mm/ms^2", "gravity in y, applied when effects.gravity is on (-9.81e-3)"
+    )
+    gravity_x: float = param(
+        0.0, "mm/ms^2", "gravity in x (with loading.gravity: a tilted gravity, e.g. a slope)"
     )
     point_loads: tuple[Any, ...] = param(
         (), "N", "extra point loads as a list of [x, y, Fx, Fy] (x, y in mm; F in N)"

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .params import (
     SECTIONS,
     Bonding,
@@ -125,9 +127,27 @@ _FRACTURE = (
     "supports.stiffness",
 )
 
-_NEEDS_CONTACT = "needs contact on crack faces (issue #4), which has not landed yet"
 
 CASES: dict[str, CaseDefinition] = {
+    "blocks": CaseDefinition(
+        name="blocks",
+        title="Rectangular blocks in contact (DDA teaching scene; block stacks and slopes)",
+        keys=(*_COMMON, "geometry.blocks", "geometry.thickness", "contact.*",
+              "effects.contact", "loading.gravity_x", "supports.stiffness"),
+        defaults={
+            "material.E": 1.0e4,
+            "material.nu": 0.25,
+            "material.density": 2.5e-3,
+            "mesh.dx": 1.0,
+            "mesh.dy": 1.0,
+            "effects.contact": True,
+            "effects.gravity": True,
+            "contact.friction_angle": 30.0,
+            "solver.dt": 0.5,
+            "solver.t_end": 10.0,
+            "solver.dynamic_ratio": 1.0,
+        },
+    ),
     "cantilever": CaseDefinition(
         name="cantilever",
         title="Cantilever with an end load against Timoshenko's solution (paper Sec. 7.1)",
@@ -195,7 +215,6 @@ CASES: dict[str, CaseDefinition] = {
             "loading.rate": 1.0e-3,
             "loading.max_delta": 1.2,
         },
-        available=_NEEDS_CONTACT,
     ),
     "mmb": CaseDefinition(
         name="mmb",
@@ -220,7 +239,6 @@ CASES: dict[str, CaseDefinition] = {
             "loading.rate": 1.0e-3,
             "loading.max_delta": 1.0,
         },
-        available=_NEEDS_CONTACT,
     ),
 }
 
@@ -287,6 +305,10 @@ class Scene:
         g, m = self.geometry, self.mesh
         if self.case == "cantilever":
             span, depth = g.length, g.height
+        elif self.case == "blocks":
+            boxes = _check_blocks(g.blocks)
+            span = float(np.min(boxes[:, 2] - boxes[:, 0]))
+            depth = float(np.min(boxes[:, 3] - boxes[:, 1]))
         else:
             span, depth = g.length, 2.0 * g.half_height
             if not g.a0 < g.length:
@@ -308,11 +330,30 @@ class Scene:
                              f"({self.mesh_file()})")
         if self.effects.cohesive and self.case == "cantilever":
             raise SceneError("effects.cohesive is not available for the cantilever case")
-        if self.effects.contact and self.case in ("cantilever", "dcb"):
+        if self.effects.contact and self.case == "cantilever":
             raise SceneError(
-                f"effects.contact is not available for the {self.case} case yet "
-                "(contact on crack faces is issue #4)"
+                "effects.contact: the cantilever has no crack faces and one body; contact "
+                "between bodies is the blocks case"
             )
+
+
+def _check_blocks(blocks: Sequence[Any]) -> Any:
+    """``geometry.blocks`` as an ``(n, 4)`` array of [x0, y0, x1, y1], or a SceneError."""
+    if not blocks:
+        raise SceneError("geometry.blocks is empty: give at least one [x0, y0, x1, y1]")
+    try:
+        boxes = np.array([[float(v) for v in b] for b in blocks], dtype=np.float64)
+    except (TypeError, ValueError):
+        raise SceneError("geometry.blocks: every block is a list of four numbers "
+                         "[x0, y0, x1, y1] in mm") from None
+    if boxes.ndim != 2 or boxes.shape[1] != 4:
+        raise SceneError("geometry.blocks: every block is a list of four numbers "
+                         "[x0, y0, x1, y1] in mm")
+    bad = np.flatnonzero((boxes[:, 2] <= boxes[:, 0]) | (boxes[:, 3] <= boxes[:, 1]))
+    if bad.size:
+        raise SceneError(f"geometry.blocks[{bad[0]}] = {boxes[bad[0]].tolist()}: needs "
+                         "x1 > x0 and y1 > y0")
+    return boxes
 
 
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:

@@ -2,7 +2,8 @@
 """Vectorised point springs between sub-blocks, or from a sub-block to the ground.
 
 A spring joins the material point ``x`` of sub-block i to the same point of sub-block j
-(or to a prescribed position, for DDA fixed points). Its relative displacement is
+(or to a prescribed position, for DDA fixed points; contact springs join a vertex of i to
+a different point ``x_j`` of an edge of j). Its relative displacement is
 ``d = T_i(x) a_i − T_j(x) a_j − g`` (paper Eqs. 9–11 with the gap ``d_n`` of the reference
 configuration equal to zero), split along the spring's unit normal n and tangent t. With
 normal and shear stiffnesses k_n, k_s the energy is ``½ k_n (n·d)² + ½ k_s (t·d)²``
@@ -45,6 +46,9 @@ class SpringSet(NamedTuple):
         normals: Unit normals ``(n, 2)`` (the tangent is the normal turned by +90°).
         k_normal: Normal stiffness [N/mm].
         k_shear: Shear (tangential) stiffness [N/mm].
+        points_j: Material points ``(n, 2)`` [mm] on sub-block j when they differ from
+            ``points`` (contact springs join a vertex of i to a point of an edge of j), or
+            None.
     """
 
     cells: npt.NDArray[np.int32]
@@ -52,6 +56,7 @@ class SpringSet(NamedTuple):
     normals: npt.NDArray[np.float64]
     k_normal: npt.NDArray[np.float64]
     k_shear: npt.NDArray[np.float64]
+    points_j: npt.NDArray[np.float64] | None = None
 
     @property
     def size(self) -> int:
@@ -66,7 +71,8 @@ def _operators(
     ci, cj = springs.cells[:, 0], springs.cells[:, 1]
     Ti = displacement_modes(springs.points, centroids[ci])
     ground = cj == GROUND
-    Tj = displacement_modes(springs.points, centroids[np.where(ground, ci, cj)])
+    points_j = springs.points if springs.points_j is None else springs.points_j
+    Tj = displacement_modes(points_j, centroids[np.where(ground, ci, cj)])
     Tj[ground] = 0.0
     n = springs.normals
     t = np.column_stack([-n[:, 1], n[:, 0]])

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""Body force: ``f = ρ B ∫ Tᵀ g dA`` (gravity in y), part of ``f̄`` in Eq. 4."""
+"""Body force: ``f = ρ B ∫ Tᵀ g dA`` (gravity (g_x, g_y)), part of ``f̄`` in Eq. 4."""
 
 from __future__ import annotations
 
@@ -26,10 +26,9 @@ class BodyForceTerm(UFLTermBase):
         import ufl
         from dolfinx import fem
 
-        g = ctx.scene.loading.gravity
-        force = fem.Constant(
-            ctx.msh, np.array([0.0, ctx.scene.material.density * ctx.thickness * g])
-        )
+        loading = ctx.scene.loading
+        g = np.array([loading.gravity_x, loading.gravity])
+        force = fem.Constant(ctx.msh, ctx.scene.material.density * ctx.thickness * g)
         w = ufl.TestFunction(ctx.V)
         linear = self._compile(ufl.inner(force, ctx.affine_displacement(w)) * ufl.dx)
         self._unit = self._assemble_local_vector(linear)
@@ -41,4 +40,5 @@ class BodyForceTerm(UFLTermBase):
 
     @override
     def describe(self) -> dict[str, Any]:
-        return {"gravity": self.ctx.scene.loading.gravity}
+        loading = self.ctx.scene.loading
+        return {"gravity": [loading.gravity_x, loading.gravity]}

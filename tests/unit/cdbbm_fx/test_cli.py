@@ -65,10 +65,12 @@ def test_bad_toml_fails_with_line_number(tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_case_not_runnable_yet_says_why(tmp_path):
-    proc = _cli("run", "enf", "--out", str(tmp_path / "o"))
+@pytest.mark.parametrize("case", ["cantilever", "dcb"])
+def test_contact_is_not_a_parameter_of_single_body_cases(tmp_path, case):
+    proc = _cli("run", case, "--set", "effects.contact=true", "--out", str(tmp_path / "o"))
     assert proc.returncode == 2
-    assert "issue #4" in proc.stderr
+    assert "unknown parameter 'effects.contact'" in proc.stderr
+    assert not (tmp_path / "o").exists()
 
 
 def test_run_cantilever_writes_outputs(tmp_path):

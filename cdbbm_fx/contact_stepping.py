@@ -1,0 +1,206 @@
+# SPDX-License-Identifier: MIT
+"""DDA steps of bodies in contact: the implicit step (Eq. 8) inside the open–close iteration.
+
+Each step (paper Sec. 6, modules 2–3):
+
+1. detect the contacts of the committed configuration a_n
+   (:meth:`~cdbbm_fx.terms.contact.ContactTerm.begin_step`);
+2. with the contact states frozen, solve the incremental DDA step
+
+       (K + K_c + 2/Δt² M) Δa = f_{n+1} − K a_n − r_c(a_n) + (2/Δt) M v_n,
+
+   r_c the contact springs' internal force minus friction (without inertia, M = 0 and
+   the step is a static solve);
+3. check the states (:meth:`~cdbbm_fx.terms.contact.ContactTerm.check`); if any changed,
+   go back to 2. After ``max_open_close`` rounds the step is cut in half and retried
+   from a_n (at most ``max_cuts`` times), as the paper describes.
+
+The step accepted, v_{n+1} = ratio·(2Δa/Δt − v_n) (Eq. 7 with the dynamic ratio).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from .crack_growth import StepFailure
+from .system import LinearSolver, SubBlockSystem, TermTimer
+from .terms.base import Operator
+from .terms.contact import ContactTerm
+
+__all__ = ["ContactStepState", "ContactStepper"]
+
+
+class ContactStepState(NamedTuple):
+    """An accepted step (the fields of :class:`cdbbm_fx.stepping.StepState` and more).
+
+    Attributes:
+        step: Accepted step number (1-based).
+        time: Time [ms].
+        unknowns: Local DOF array.
+        external_work: Work of the applied loads so far [N·mm].
+        elastic_energy: Strain energy of bulk, springs and contacts [N·mm].
+        kinetic_energy: ½ vᵀMv [N·mm].
+        open_close: Open–close rounds of this step.
+        cuts: Step halvings of this step.
+    """
+
+    step: int
+    time: float
+    unknowns: npt.NDArray[np.float64]
+    external_work: float
+    elastic_energy: float
+    kinetic_energy: float
+    open_close: int
+    cuts: int
+
+
+class ContactStepper:
+    """DDA time steps (or one static solve) with the open–close iteration.
+
+    Args:
+        system: Terms and assembly (with the contact term among them).
+        contact: The contact term.
+        dt: Time step Δt [ms] (dynamic runs).
+        t_end: End time [ms] (dynamic runs).
+        dynamic_ratio: Velocity carried to the next step.
+        max_open_close: Open–close rounds before a step is cut.
+        max_cuts: Halvings allowed per step.
+        prefix: PETSc options prefix.
+        lu_package: Direct solver package.
+        timer: Where phase times go.
+    """
+
+    def __init__(
+        self,
+        system: SubBlockSystem,
+        contact: ContactTerm,
+        *,
+        dt: float,
+        t_end: float,
+        dynamic_ratio: float,
+        max_open_close: int,
+        max_cuts: int,
+        prefix: str,
+        lu_package: str,
+        timer: TermTimer,
+    ) -> None:
+        self.system = system
+        self.contact = contact
+        self.dynamic = system.has_mass
+        self.dt = dt
+        self.t_end = t_end if self.dynamic else 0.0
+        self.num_steps = max(1, math.ceil(t_end / dt - 1e-9)) if self.dynamic else 1
+        self.ratio = dynamic_ratio
+        self.max_open_close = max_open_close
+        self.max_cuts = max_cuts
+        self.prefix = prefix
+        self.lu_package = lu_package
+        self.timer = timer
+        self.total_cuts = 0
+
+    def _matrices(self) -> tuple[Any, Any]:
+        sys_ = self.system
+        K = sys_.assemble(sys_.create_matrix(), Operator.STIFFNESS)
+        M = sys_.assemble(sys_.create_matrix(), Operator.MASS) if self.dynamic else None
+        return K, M
+
+    def run(self, on_step: Callable[[ContactStepState], None]) -> ContactStepState:
+        """Step to the end, calling ``on_step`` after every accepted step."""
+        from petsc4py import PETSc
+
+        sys_, contact = self.system, self.contact
+        K, M = self._matrices()
+        a, v, da = sys_.create_vector(), sys_.create_vector(), sys_.create_vector()
+        f_old, f_new, rhs, work = (sys_.create_vector() for _ in range(4))
+        sys_.assemble_rhs(f_old, 0.0)
+        external, t_done, step, state = 0.0, 0.0, 0, None
+        cuts = 0
+        while (step == 0) if not self.dynamic else (t_done < self.t_end * (1 - 1e-12)):
+            t_target = min(self.t_end, t_done + self.dt)
+            dt = (t_target - t_done) / 2**cuts if self.dynamic else 0.0
+            t_new = t_done + dt
+            t0 = time.perf_counter()
+            with a.localForm() as loc:
+                a_n = np.array(loc.array, copy=True)
+            contact.begin_step(a_n)
+            if contact.needs_new_pattern:
+                contact.needs_new_pattern = False
+                for mat in (K, M):
+                    if mat is not None:
+                        mat.destroy()
+                K, M = self._matrices()
+            self.timer.add("contact:detect", time.perf_counter() - t0)
+            sys_.assemble_rhs(f_new, t_new)
+            converged, rounds = False, 0
+            while rounds < self.max_open_close:
+                rounds += 1
+                A = K.copy()
+                if M is not None:
+                    A.axpy(2.0 / dt**2, M, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
+                contact.add_contact_matrix(A)
+                A.assemble()
+                K.mult(a, rhs)
+                rhs.aypx(-1.0, f_new)
+                rhs.array[:] -= contact.internal_force(a_n)[: rhs.getLocalSize()]
+                if M is not None:
+                    M.mult(v, work)
+                    rhs.axpy(2.0 / dt, work)
+                solver = LinearSolver(sys_.ctx.comm, A, sys_.ctx.V, prefix=self.prefix,
+                                      lu_package=self.lu_package)
+                t1 = time.perf_counter()
+                solver.solve(rhs, da)
+                self.timer.add("solve", time.perf_counter() - t1)
+                solver.destroy()
+                A.destroy()
+                with da.localForm() as loc:
+                    trial = a_n + np.asarray(loc.array)
+                if contact.check(trial) == 0:
+                    converged = True
+                    break
+            if not converged:
+                contact.reset_trial()
+                cuts += 1
+                self.total_cuts += 1
+                if not self.dynamic or cuts > self.max_cuts:
+                    raise StepFailure(
+                        f"step {step + 1} (t = {t_new:.6g} ms): the open–close iteration did "
+                        f"not settle in {self.max_open_close} rounds"
+                        + (f" after {self.max_cuts} step halvings" if self.dynamic else "")
+                        + " (contact.max_open_close, solver.max_cuts)"
+                    )
+                continue
+            external += 0.5 * float(f_old.dot(da) + f_new.dot(da))
+            a.axpy(1.0, da)
+            a.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+            kinetic = 0.0
+            if M is not None:
+                v.scale(-1.0)
+                v.axpy(2.0 / dt, da)
+                v.scale(self.ratio)
+                v.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+                M.mult(v, work)
+                kinetic = 0.5 * float(v.dot(work))
+            with a.localForm() as loc:
+                unknowns = np.array(loc.array, copy=True)
+            contact.commit(unknowns)
+            K.mult(a, work)
+            elastic = 0.5 * float(a.dot(work)) + contact.energy(unknowns, t_new)
+            f_new.copy(f_old)
+            step += 1
+            t_done = t_new
+            state = ContactStepState(step, t_new, unknowns, external, elastic, kinetic,
+                                     rounds, cuts)
+            on_step(state)
+            cuts = max(0, cuts - 1)
+        for obj in (K, a, v, da, f_old, f_new, rhs, work):
+            obj.destroy()
+        if M is not None:
+            M.destroy()
+        assert state is not None
+        return state

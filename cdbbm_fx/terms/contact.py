@@ -1,0 +1,390 @@
+# SPDX-License-Identifier: MIT
+"""DDA contact on boundaries and crack faces (paper Secs. 2.3 and 6, modules 2–4).
+
+Each step begins with :meth:`ContactTerm.begin_step`: the vertex–edge contacts of the
+committed configuration are detected (:mod:`cdbbm_fx.contact.detection`) and inherit the
+state of the contact at the same vertex location in the last step; contacts on crack faces
+that opened in the last step start *sliding* (module 4). Within the step the states are
+frozen while the system is solved, then :meth:`check` applies the open–close decision
+(:mod:`cdbbm_fx.contact.law`); the stepper repeats until nothing changes.
+
+A contact joins the vertex X_p of sub-block i to the point X_c of the edge of sub-block j
+on which it projects. With the edge's unit normal n and tangent t (frozen for the step,
+as in DDA) and d = u_i(X_p) − u_j(X_c),
+
+    gap   g = (X_p − X_c)·n + n·d,          shear position ξ = (X_p − X_c)·t + t·d,
+
+so a closed contact is the two-point spring ``½ k_n g² (+ ½ k_s (ξ − ξ_anchor)²
+when locked)`` of :mod:`cdbbm_fx.springs`, with the constant part as a spring target.
+Friction μN of a sliding contact acts as a force against the slip.
+
+With the constant stiffness the term assembles only explicit zeros on the sub-block pairs
+that may come into contact (:meth:`add_matrix`), so PETSc keeps room for them; the steppers
+add the springs of the current states with :meth:`add_contact_matrix` and
+:meth:`internal_force`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar, override
+
+import numpy as np
+import numpy.typing as npt
+
+from ..contact.detection import ContactPairs, detect_contacts, vertex_locations
+from ..contact.law import LOCKED, OPEN, SLIDING, ContactLaw, next_states
+from ..contact.surface import ContactSurface
+from ..context import SubBlockContext
+from ..kinematics import displacement_modes
+from ..springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
+from .base import Operator, TermBase
+from .spring_term import add_coo_to_petsc
+
+__all__ = ["ContactTerm", "create_contact_law"]
+
+
+def create_contact_law(ctx: SubBlockContext) -> ContactLaw:
+    """Penalty and friction of the scene's ``contact`` section."""
+    c, E, B = ctx.scene.contact, ctx.scene.material.E, ctx.thickness
+    k_n = c.stiffness * E * B
+    return ContactLaw(
+        k_normal=k_n,
+        k_shear=c.shear_ratio * k_n,
+        friction=math.tan(math.radians(c.friction_angle)),
+        cohesion=c.cohesion * B,
+    )
+
+
+def _tangents(normals: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    return np.column_stack([-normals[:, 1], normals[:, 0]])
+
+
+class ContactTerm(TermBase):
+    """Vertex–edge penalty contact with Coulomb friction and open–close states.
+
+    Args:
+        ctx: The context (serial runs only: see below).
+        surface: The sides that may carry contact.
+        law: Penalty stiffnesses and friction.
+        search_distance: Largest gap still detected [mm].
+        penetration_tolerance: Largest penetration accepted [mm] (reported; a step whose
+            converged contacts penetrate more is cut by the steppers).
+
+    Raises:
+        NotImplementedError: Under MPI with more than one rank (contact pairs may join
+            sub-blocks on different ranks that are not ghosts of each other).
+    """
+
+    name: ClassVar[str] = "contact"
+    operator: ClassVar[Operator] = Operator.STIFFNESS
+
+    def __init__(
+        self,
+        ctx: SubBlockContext,
+        surface: ContactSurface,
+        law: ContactLaw,
+        *,
+        search_distance: float,
+        penetration_tolerance: float,
+    ) -> None:
+        super().__init__(ctx)
+        if ctx.comm.size > 1:
+            raise NotImplementedError(
+                "contact (effects.contact = true) runs on one MPI rank only: contact pairs can "
+                "join sub-blocks on different ranks that are not ghosts of each other. Run "
+                "this scene without mpirun, or set effects.contact = false"
+            )
+        self.surface = surface
+        self.law = law
+        self.search_distance = search_distance
+        self.penetration_tolerance = penetration_tolerance
+        size = float(np.ptp(ctx.topology.centroids, axis=0).max()) or 1.0
+        self.locations = vertex_locations(surface, 1e-9 * size)
+        n_loc = int(self.locations.max()) + 1 if self.locations.size else 0
+        # committed state per vertex location (carried between steps)
+        self._loc_state = np.zeros(n_loc, np.int8)
+        self._loc_shear = np.zeros(n_loc)
+        self._loc_sign = np.zeros(n_loc)
+        self.pairs: ContactPairs | None = None
+        self._pattern = self._potential_pairs()
+        self.needs_new_pattern = False
+        # statistics
+        self.friction_dissipation = 0.0
+        self.max_penetration = 0.0
+        self.open_close_iterations = 0
+        self.detections = 0
+        self.pattern_rebuilds = 0
+
+    # -- sparsity ------------------------------------------------------------------------
+    def _potential_pairs(self) -> set[tuple[int, int]]:
+        """Cell pairs near each other on the contact surface (reserved in the sparsity)."""
+        from scipy.spatial import cKDTree
+
+        topo = self.ctx.topology
+        cells = np.unique(self.surface.cells)
+        if cells.size < 2:
+            return set()
+        ends = self.surface.ends
+        longest = float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).max())
+        radius = 2.0 * longest + 2.0 * self.search_distance
+        pairs = cKDTree(topo.centroids[cells]).query_pairs(radius, output_type="ndarray")
+        return {(int(a), int(b)) for a, b in np.sort(cells[pairs], axis=1)}
+
+    @override
+    def coupled_cells(self) -> npt.NDArray[np.int32]:
+        if not self._pattern:
+            return np.zeros((0, 2), np.int32)
+        return np.array(sorted(self._pattern), dtype=np.int32)
+
+    def link_cohesive(self, cohesive: Any, rows: npt.NDArray[np.int64]) -> None:
+        """Open the crack-face sides of interfaces whose cohesive springs all failed.
+
+        Args:
+            cohesive: The cohesive term (its committed ``state.failed`` is read).
+            rows: Interior-facet row of every cohesive spring.
+        """
+        self._cohesive = cohesive
+        self._cohesive_rows = np.asarray(rows, np.int64)
+
+    def _open_failed_interfaces(self) -> None:
+        coh = getattr(self, "_cohesive", None)
+        if coh is None:
+            return
+        rows = self._cohesive_rows
+        alive = np.bincount(rows[~coh.state.failed], minlength=rows.max() + 1 if rows.size
+                            else 0)
+        failed_rows = np.unique(rows[coh.state.failed])
+        failed_rows = failed_rows[alive[failed_rows] == 0]
+        self.surface.activate(failed_rows)
+
+    # -- the step ------------------------------------------------------------------------
+    def begin_step(self, unknowns: npt.NDArray[np.float64]) -> None:
+        """Detect the contacts of the committed configuration and set their states."""
+        topo = self.ctx.topology
+        cu = self.ctx.cell_unknowns(unknowns)
+        pairs = detect_contacts(
+            self.surface, self.locations, topo.centroids, cu, self.search_distance
+        )
+        self.detections += 1
+        self.pairs = pairs
+        n = pairs.size
+        state = self._loc_state[pairs.location].copy()
+        shear = self._loc_shear[pairs.location].copy()
+        sign = self._loc_sign[pairs.location].copy()
+        fresh = self.surface.just_opened[pairs.slave_side] | self.surface.just_opened[
+            pairs.master_side
+        ]
+        state[fresh & (state == OPEN)] = SLIDING  # module 4: failed springs start sliding
+        # touching or penetrating at the step start: closed, as DDA starts such contacts
+        touching = (state == OPEN) & (pairs.gap <= 0.0)
+        state[touching] = LOCKED if self.law.can_stick else SLIDING
+        self.states, self.slip_sign = state.astype(np.int8), sign
+        self._committed_states = self.states.copy()
+        self._committed_sign = sign.copy()
+        t = _tangents(pairs.normal)
+        rel = pairs.slave_point - pairs.master_point
+        self._g_ref = np.einsum("ij,ij->i", rel, pairs.normal)
+        self._xi_ref = np.einsum("ij,ij->i", rel, t)
+        self._Ti = displacement_modes(pairs.slave_point, topo.centroids[pairs.slave_cell])
+        self._Tj = displacement_modes(pairs.master_point, topo.centroids[pairs.master_cell])
+        self._tangent = t
+        self.xi_start = self._xi(cu)
+        # a locked contact keeps its shear force: ξ_anchor = ξ_n + F_s/k_s
+        k_s = self.law.k_shear
+        self._anchor = self.xi_start + (shear / k_s if k_s > 0 else 0.0)
+        self._committed_anchor = self._anchor.copy()
+        self.normal_force = np.maximum(-self.law.k_normal * self._gap(cu), 0.0) * (state != OPEN)
+        self._committed_normal = self.normal_force.copy()
+        new = {(int(a), int(b)) for a, b in np.sort(
+            np.column_stack([pairs.slave_cell, pairs.master_cell]), axis=1)}
+        missing = new - self._pattern
+        if missing:
+            self._pattern |= missing
+            self.needs_new_pattern = True
+            self.pattern_rebuilds += 1
+        self._entries: Any = None
+        assert self.states.size == n
+
+    def _relative(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        p = self.pairs
+        assert p is not None
+        return (np.einsum("nij,nj->ni", self._Ti, cu[p.slave_cell])
+                - np.einsum("nij,nj->ni", self._Tj, cu[p.master_cell]))
+
+    def _gap(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        assert self.pairs is not None
+        return self._g_ref + np.einsum("ij,ij->i", self._relative(cu), self.pairs.normal)
+
+    def _xi(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        return self._xi_ref + np.einsum("ij,ij->i", self._relative(cu), self._tangent)
+
+    # -- matrices and forces for the frozen states ----------------------------------------
+    def _springs(self) -> SpringSet:
+        p = self.pairs
+        assert p is not None
+        closed = self.states != OPEN
+        locked = self.states == LOCKED
+        kn = np.where(closed, self.law.k_normal, 0.0)
+        ks = np.where(locked, self.law.k_shear, 0.0)
+        return SpringSet(
+            np.column_stack([p.slave_cell, p.master_cell]).astype(np.int32),
+            p.slave_point, p.normal, kn, ks, p.master_point,
+        )
+
+    @override
+    def add_matrix(self, A: Any) -> None:
+        """Explicit zeros on every reserved pair (AIJ drops preallocation never written)."""
+        pairs = self.coupled_cells()
+        if pairs.size == 0:
+            return
+        blocks = self.ctx.cell_blocks[pairs]
+        local = np.arange(6)
+        dofs = np.concatenate([blocks[:, :1] * 6 + local, blocks[:, 1:] * 6 + local], axis=1)
+        rows = np.repeat(dofs, 12, axis=1).ravel().astype(np.int32)
+        cols = np.tile(dofs, (1, 12)).ravel().astype(np.int32)
+        add_coo_to_petsc(A, rows, cols, np.zeros(rows.size), self.ctx.num_local_dofs)
+
+    def add_contact_matrix(self, A: Any) -> None:
+        """Add the springs of the closed contacts (current states) to ``A``."""
+        if self.pairs is None or self.pairs.size == 0:
+            return
+        if self._entries is None:
+            self._entries = create_spring_matrix_entries(
+                self._springs(), self.ctx.topology.centroids, self.ctx.cell_blocks
+            )
+        add_coo_to_petsc(A, *self._entries, self.ctx.num_local_dofs)
+
+    def _friction(self) -> npt.NDArray[np.float64]:
+        """Friction force on the slave vertex along t [N] (sliding contacts)."""
+        sliding = self.states == SLIDING
+        return np.where(sliding, -self.law.friction * self.normal_force * self.slip_sign, 0.0)
+
+    def internal_force(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """``K_c a − f_c`` [N] on the local DOFs for the frozen states."""
+        f = np.zeros(self.ctx.num_local_dofs)
+        if self.pairs is None or self.pairs.size == 0:
+            return f
+        cu = self.ctx.cell_unknowns(unknowns)
+        n, t = self.pairs.normal, self._tangent
+        closed = self.states != OPEN
+        locked = self.states == LOCKED
+        fn = np.where(closed, self.law.k_normal * self._gap(cu), 0.0)  # on the slave, along n
+        fs = np.where(locked, self.law.k_shear * (self._xi(cu) - self._anchor), 0.0)
+        fs = fs - self._friction()  # friction is an applied force: moves to −f_c
+        F = fn[:, None] * n + fs[:, None] * t
+        cb = self.ctx.cell_blocks
+        add_cell_vectors(f, cb, self.pairs.slave_cell, np.einsum("nij,ni->nj", self._Ti, F))
+        add_cell_vectors(f, cb, self.pairs.master_cell, -np.einsum("nij,ni->nj", self._Tj, F))
+        return f
+
+    # -- open–close ----------------------------------------------------------------------
+    def check(self, unknowns: npt.NDArray[np.float64]) -> int:
+        """Apply the open–close decision at ``unknowns``; return the number of changes.
+
+        A change of the friction force of a sliding contact by more than 1e-6 of its
+        value counts as a change too (friction lags the normal force by one iterate).
+        """
+        if self.pairs is None or self.pairs.size == 0:
+            return 0
+        self.open_close_iterations += 1
+        cu = self.ctx.cell_unknowns(unknowns)
+        gap, xi = self._gap(cu), self._xi(cu)
+        trial_shear = -self.law.k_shear * (xi - self._anchor)
+        result = next_states(
+            self.law, self.states, self.slip_sign, gap, trial_shear, xi - self.xi_start,
+            self.pairs.edge_length,
+        )
+        relock = (result.states == LOCKED) & (self.states == SLIDING)
+        self._anchor[relock] = xi[relock]
+        newly_locked = (result.states == LOCKED) & (self.states == OPEN)
+        self._anchor[newly_locked] = self.xi_start[newly_locked]
+        old_friction = self._friction()
+        self.states, self.slip_sign = result.states, result.slip_sign
+        self.normal_force = np.maximum(-self.law.k_normal * gap, 0.0) * (self.states != OPEN)
+        new_friction = self._friction()
+        settled = np.abs(new_friction - old_friction) <= 1e-6 * np.maximum(
+            np.abs(new_friction), 1e-300
+        )
+        changes = result.changed + int(np.count_nonzero(~settled & (self.states == SLIDING)))
+        if result.changed:
+            self._entries = None
+        return changes
+
+    def penetration(self, unknowns: npt.NDArray[np.float64]) -> float:
+        """Largest penetration −g [mm] of the closed contacts (0 when none penetrates)."""
+        if self.pairs is None or self.pairs.size == 0:
+            return 0.0
+        gap = self._gap(self.ctx.cell_unknowns(unknowns))
+        closed = self.states != OPEN
+        return float(max(0.0, -gap[closed].min())) if np.any(closed) else 0.0
+
+    def commit(self, unknowns: npt.NDArray[np.float64]) -> None:
+        """Accept the step: store states and shear forces per location, add friction work.
+
+        Then the faces of interfaces whose cohesive springs failed in this step join the
+        contact surface; their contacts start sliding in the next step (module 4).
+        """
+        self.surface.just_opened[:] = False
+        self._open_failed_interfaces()
+        if self.pairs is None or self.pairs.size == 0:
+            return
+        cu = self.ctx.cell_unknowns(unknowns)
+        xi = self._xi(cu)
+        slip = xi - self.xi_start
+        self.friction_dissipation += float(np.sum(np.abs(self._friction() * slip)))
+        self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
+        shear = np.where(self.states == LOCKED, -self.law.k_shear * (xi - self._anchor), 0.0)
+        loc = self.pairs.location
+        self._loc_state[:] = OPEN  # locations without a contact this step are open
+        self._loc_shear[:] = 0.0
+        self._loc_sign[:] = 0.0
+        self._loc_state[loc] = self.states
+        self._loc_shear[loc] = shear
+        self._loc_sign[loc] = self.slip_sign
+
+    def reset_trial(self) -> None:
+        """Return to the states at the start of the step (a failed attempt)."""
+        self.states = self._committed_states.copy()
+        self.slip_sign = self._committed_sign.copy()
+        self._anchor = self._committed_anchor.copy()
+        self.normal_force = self._committed_normal.copy()
+        self._entries = None
+
+    # -- measures ------------------------------------------------------------------------
+    @override
+    def energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
+        """Strain energy of the closed contact springs [N·mm]."""
+        if self.pairs is None or self.pairs.size == 0:
+            return 0.0
+        cu = self.ctx.cell_unknowns(unknowns)
+        closed, locked = self.states != OPEN, self.states == LOCKED
+        g, xi = self._gap(cu), self._xi(cu)
+        e = 0.5 * self.law.k_normal * np.sum(g[closed] ** 2)
+        e += 0.5 * self.law.k_shear * np.sum((xi - self._anchor)[locked] ** 2)
+        return float(e)
+
+    def counts(self) -> dict[str, int]:
+        """Number of contacts per state (this step)."""
+        s = self.states if self.pairs is not None else np.zeros(0, np.int8)
+        return {"open": int(np.count_nonzero(s == OPEN)),
+                "sliding": int(np.count_nonzero(s == SLIDING)),
+                "locked": int(np.count_nonzero(s == LOCKED))}
+
+    def normal_forces(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Positions [mm] (reference slave vertex) and normal forces [N] of closed contacts."""
+        if self.pairs is None:
+            return np.zeros((0, 2)), np.zeros(0)
+        closed = self.states != OPEN
+        return self.pairs.slave_point[closed], self.normal_force[closed]
+
+    @override
+    def describe(self) -> dict[str, Any]:
+        return {
+            "sides": int(self.surface.size),
+            "k_normal": self.law.k_normal,
+            "k_shear": self.law.k_shear,
+            "friction": self.law.friction,
+            "search_distance": self.search_distance,
+            "penetration_tolerance": self.penetration_tolerance,
+        }
