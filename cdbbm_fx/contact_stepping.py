@@ -31,7 +31,7 @@ import numpy.typing as npt
 from .crack_growth import StepFailure
 from .system import LinearSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
-from .terms.contact import ContactTerm
+from .terms.contact import MAX_PENALTY_INCREASES, ContactTerm, penalty_factor
 
 __all__ = ["ContactStepState", "ContactStepper"]
 
@@ -137,7 +137,7 @@ class ContactStepper:
                 K, M = self._matrices()
             self.timer.add("contact:detect", time.perf_counter() - t0)
             sys_.assemble_rhs(f_new, t_new)
-            converged, rounds = False, 0
+            converged, rounds, stiffenings = False, 0, 0
             while rounds < self.max_open_close:
                 rounds += 1
                 A = K.copy()
@@ -161,6 +161,14 @@ class ContactStepper:
                 with da.localForm() as loc:
                     trial = a_n + np.asarray(loc.array)
                 if contact.check(trial) == 0:
+                    penetration = contact.penetration(trial)
+                    if (penetration > contact.penetration_tolerance
+                            and stiffenings < MAX_PENALTY_INCREASES):
+                        stiffenings += 1  # too soft: raise the penalty and solve again
+                        contact.stiffen(penalty_factor(penetration,
+                                                       contact.penetration_tolerance))
+                        rounds = 0
+                        continue
                     converged = True
                     break
             if not converged:

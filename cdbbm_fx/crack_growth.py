@@ -29,7 +29,7 @@ import numpy.typing as npt
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
-from .terms.contact import ContactTerm
+from .terms.contact import MAX_PENALTY_INCREASES, ContactTerm, penalty_factor
 
 __all__ = ["CrackStepState", "QuasiStaticCrackStepper", "StepFailure"]
 
@@ -181,7 +181,7 @@ class QuasiStaticCrackStepper:
         Returns (converged, cohesive iterations, open–close iterations).
         """
         coh, contact = self.cohesive, self.contact
-        its_total, rounds = 0, 0
+        its_total, rounds, stiffenings = 0, 0, 0
         while True:
             ok, its = False, 0
             if self.method == "newton":
@@ -208,8 +208,14 @@ class QuasiStaticCrackStepper:
             if changes == 0:
                 with x.localForm() as loc:
                     penetration = contact.penetration(np.asarray(loc.array))
-                if penetration > contact.penetration_tolerance:
-                    self.penetration_exceeded += 1
+                if penetration <= contact.penetration_tolerance:
+                    return True, its_total, rounds
+                if stiffenings < MAX_PENALTY_INCREASES:  # too soft: raise the penalty, redo
+                    stiffenings += 1
+                    contact.stiffen(penalty_factor(penetration, contact.penetration_tolerance))
+                    rounds = 0
+                    continue
+                self.penetration_exceeded += 1
                 return True, its_total, rounds
             if rounds >= self.max_open_close:
                 return False, its_total, rounds

@@ -615,6 +615,8 @@ class _FracturePlan(_PlanBase):
                     "penetration_tolerance": contact.penetration_tolerance,
                     "steps_over_penetration_tolerance": self.stepper.penetration_exceeded,
                     "pattern_rebuilds": contact.pattern_rebuilds,
+                    "penalty_increases": contact.penalty_increases,
+                    "final_k_normal": contact.law.k_normal,
                     "friction_dissipation": contact.friction_dissipation,
                 }
             if self.stepper.solver is not None:
@@ -717,6 +719,8 @@ class _BlocksPlan(_PlanBase):
                 "max_penetration": contact.max_penetration,
                 "penetration_tolerance": contact.penetration_tolerance,
                 "pattern_rebuilds": contact.pattern_rebuilds,
+                "penalty_increases": contact.penalty_increases,
+                "final_k_normal": contact.law.k_normal,
                 "friction_dissipation": contact.friction_dissipation,
                 "final_states": contact.counts(),
             }

@@ -349,7 +349,8 @@ class Contact(SectionBase):
     )
     penetration_tolerance: float = param(
         1.0e-3, "-", "largest accepted penetration as a fraction of the smallest sub-block "
-        "height", low=0, low_open=True, high=1,
+        "height (deeper: the penalty is raised, up to 4 times per step)", low=0,
+        low_open=True, high=1,
     )
     max_open_close: int = param(
         20, "-", "open–close iterations per step before the step is cut", low=1

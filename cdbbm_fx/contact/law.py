@@ -97,7 +97,8 @@ def next_states(
     new[closed & (gap > 0.0)] = OPEN
     closing = (states == OPEN) & (gap < 0.0)
     new[closing] = LOCKED if law.can_stick else SLIDING
-    sign[closing & ~law.can_stick] = 0.0
+    if not law.can_stick:
+        sign[closing] = 0.0
     normal_force = np.maximum(-law.k_normal * gap, 0.0)
     limit = law.friction * normal_force + law.cohesion * tributary
     locked = (states == LOCKED) & (gap <= 0.0)

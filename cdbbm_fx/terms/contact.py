@@ -41,7 +41,14 @@ from ..springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
 from .base import Operator, TermBase
 from .spring_term import add_coo_to_petsc
 
-__all__ = ["ContactTerm", "create_contact_law"]
+__all__ = ["MAX_PENALTY_INCREASES", "ContactTerm", "create_contact_law", "penalty_factor"]
+
+MAX_PENALTY_INCREASES = 4  # per step attempt; each at most ×10
+
+
+def penalty_factor(penetration: float, tolerance: float) -> float:
+    """Penalty increase that brings ``penetration`` to about half the ``tolerance`` (≤ ×10)."""
+    return float(min(10.0, max(2.0, 2.0 * penetration / tolerance)))
 
 
 def create_contact_law(ctx: SubBlockContext) -> ContactLaw:
@@ -115,6 +122,7 @@ class ContactTerm(TermBase):
         self.open_close_iterations = 0
         self.detections = 0
         self.pattern_rebuilds = 0
+        self.penalty_increases = 0
 
     # -- sparsity ------------------------------------------------------------------------
     def _potential_pairs(self) -> set[tuple[int, int]]:
@@ -282,8 +290,9 @@ class ContactTerm(TermBase):
     def check(self, unknowns: npt.NDArray[np.float64]) -> int:
         """Apply the open–close decision at ``unknowns``; return the number of changes.
 
-        A change of the friction force of a sliding contact by more than 1e-6 of its
-        value counts as a change too (friction lags the normal force by one iterate).
+        A change of a sliding contact's friction force by more than 1e-6 of the largest
+        friction force counts as a change too (friction lags the normal force by one
+        iterate).
         """
         if self.pairs is None or self.pairs.size == 0:
             return 0
@@ -303,13 +312,24 @@ class ContactTerm(TermBase):
         self.states, self.slip_sign = result.states, result.slip_sign
         self.normal_force = np.maximum(-self.law.k_normal * gap, 0.0) * (self.states != OPEN)
         new_friction = self._friction()
-        settled = np.abs(new_friction - old_friction) <= 1e-6 * np.maximum(
-            np.abs(new_friction), 1e-300
-        )
+        scale = max(float(np.abs(new_friction).max(initial=0.0)), 1e-300)
+        settled = np.abs(new_friction - old_friction) <= 1e-6 * scale
         changes = result.changed + int(np.count_nonzero(~settled & (self.states == SLIDING)))
         if result.changed:
             self._entries = None
         return changes
+
+    def stiffen(self, factor: float) -> None:
+        """Raise the penalty stiffnesses by ``factor`` (DDA's remedy for deep penetration).
+
+        Locked contacts keep their shear force: ξ_anchor moves toward ξ_start by 1/factor.
+        """
+        self._anchor = self.xi_start + (self._anchor - self.xi_start) / factor
+        self._committed_anchor = self.xi_start + (self._committed_anchor - self.xi_start) / factor
+        self.law = self.law._replace(k_normal=self.law.k_normal * factor,
+                                     k_shear=self.law.k_shear * factor)
+        self.penalty_increases += 1
+        self._entries = None
 
     def penetration(self, unknowns: npt.NDArray[np.float64]) -> float:
         """Largest penetration −g [mm] of the closed contacts (0 when none penetrates)."""
@@ -384,6 +404,7 @@ class ContactTerm(TermBase):
             "sides": int(self.surface.size),
             "k_normal": self.law.k_normal,
             "k_shear": self.law.k_shear,
+            "penalty_increases": self.penalty_increases,
             "friction": self.law.friction,
             "search_distance": self.search_distance,
             "penetration_tolerance": self.penetration_tolerance,
