@@ -17,7 +17,7 @@ from .context import SubBlockContext
 from .fields import compute_stress
 from .kinematics import evaluate_displacement
 
-__all__ = ["create_subblock_grid", "screenshot_subblocks"]
+__all__ = ["create_subblock_grid", "screenshot_fracture", "screenshot_subblocks"]
 
 
 def create_subblock_grid(
@@ -69,6 +69,76 @@ def screenshot_subblocks(
     plotter.add_mesh(grid, scalars=field, show_edges=True, edge_color="gray", line_width=0.5,
                      cmap="coolwarm", scalar_bar_args={"title": f"{field} [MPa]", "vertical": True,
                                       "position_x": 0.92, "position_y": 0.1})
+    if title:
+        plotter.add_text(title, font_size=10)
+    plotter.view_xy()
+    plotter.camera.tight(padding=0.05)
+    plotter.screenshot(str(path))
+    plotter.close()
+    return path
+
+
+def screenshot_fracture(
+    ctx: SubBlockContext,
+    unknowns: npt.NDArray[np.float64],
+    path: Path,
+    *,
+    cohesive: Any = None,
+    contact: Any = None,
+    scale: float = 1.0,
+    field: str = "tau_xy",
+    title: str = "",
+    window_size: tuple[int, int] = (1600, 600),
+) -> Path:
+    """The deformed specimen with its crack state and contact forces (paper Figs. 12, 18, 22).
+
+    Sub-blocks are coloured by ``field``; failed cohesive springs are red points and damaged
+    ones orange, at their deformed positions; closed contacts are arrows along their
+    normal, length proportional to the normal force.
+
+    Args:
+        ctx: The context (serial runs).
+        unknowns: Local DOF array.
+        path: PNG to write.
+        cohesive: The cohesive term (its committed damage), or None.
+        contact: The contact term (its last states), or None.
+        scale: Deformation magnification.
+        field: Stress component: ``sigma_xx``, ``sigma_yy`` or ``tau_xy``.
+        title: Text in the corner.
+        window_size: Picture size [px].
+    """
+    import pyvista
+
+    pyvista.OFF_SCREEN = True
+    grid = create_subblock_grid(ctx, unknowns, scale)
+    plotter = pyvista.Plotter(off_screen=True, window_size=list(window_size))
+    plotter.add_mesh(grid, scalars=field, show_edges=True, edge_color="gray", line_width=0.3,
+                     cmap="coolwarm", scalar_bar_args={"title": f"{field} [MPa]", "vertical": True,
+                                      "position_x": 0.92, "position_y": 0.1})
+    topo, cu = ctx.topology, ctx.cell_unknowns(unknowns)
+
+    def moved(points: npt.NDArray[np.float64], cells: npt.NDArray[np.int32]) -> Any:
+        u = evaluate_displacement(points, topo.centroids[cells], cu[cells])
+        return np.column_stack([points + scale * u, np.full(len(points), 0.01)])
+
+    if cohesive is not None:
+        springs, state = cohesive.springs, cohesive.state
+        for mask, colour in ((state.failed, "red"),
+                             ((cohesive.damage > 0) & ~state.failed, "orange")):
+            if np.any(mask):
+                pts = moved(springs.points[mask], springs.cells[mask, 0])
+                plotter.add_points(pts, color=colour, point_size=6,
+                                   render_points_as_spheres=True)
+    if contact is not None and contact.pairs is not None:
+        closed = contact.states != 0
+        if np.any(closed):
+            p = contact.pairs
+            pts = moved(p.slave_point[closed], p.slave_cell[closed])
+            force = contact.normal_force[closed]
+            length = 0.05 * float(np.ptp(topo.centroids[:, 0]))
+            vec = np.zeros((force.size, 3))
+            vec[:, :2] = p.normal[closed] * (length * force / max(force.max(), 1e-300))[:, None]
+            plotter.add_arrows(pts, vec, color="black")
     if title:
         plotter.add_text(title, font_size=10)
     plotter.view_xy()

@@ -12,7 +12,9 @@ MPIEXEC = Path(sys.executable).with_name("mpiexec")
 
 
 @pytest.mark.parametrize(("name", "marker"), [("cantilever.py", "||v||_2"),
-                                              ("dcb.py", "final load P")])
+                                              ("dcb.py", "final load P"),
+                                              ("enf.py", "final crack length"),
+                                              ("mmb.py", "final crack length")])
 def test_demo_serial(name, marker, tmp_path, serial_only):
     proc = subprocess.run([sys.executable, str(DEMOS / name)], cwd=tmp_path,
                           capture_output=True, text=True, timeout=600)

@@ -1,0 +1,98 @@
+"""ENF (mode II) and MMB (mixed mode) with contact on the crack faces (issue #4)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cdbbm_fx.model import CDBBMModel
+from cdbbm_fx.scene import create_scene
+from verification.analytic import enf_compliance, enf_critical_load, enf_propagation
+
+pytestmark = pytest.mark.usefixtures("serial_only")
+
+COARSE = {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60}
+
+
+def _run(case, overrides):
+    model = CDBBMModel(create_scene(case, overrides=overrides))
+    return model, model.run(None)
+
+
+def _check_contract(result, columns):
+    s = result.summary
+    assert s["status"] == "completed"
+    assert s["steps"] == len(result.history) > 0
+    for row in result.history:
+        assert all(math.isfinite(float(row[c])) for c in columns)
+    contact = s["contact"]
+    for key in ("open_close_iterations", "max_penetration", "penetration_tolerance"):
+        assert key in contact
+    assert contact["max_penetration"] <= contact["penetration_tolerance"]
+    assert "step_cuts" in s
+    assert "inertia" not in s["terms"]  # quasi-static: no mass matrix
+
+
+def _enf_reference(scene):
+    g = scene.geometry
+    kw = dict(L=g.length / 2, h=g.half_height, B=g.thickness, E=scene.material.E)
+    return kw, float(enf_critical_load(g.a0, G_IIc=scene.cohesive.G_IIc, **kw))
+
+
+def test_short_enf_run_presses_the_arms_together_behind_the_crack_tip():
+    model, result = _run("enf", COARSE)
+    _check_contract(result, ("delta", "load", "crack_length", "penetration", "open_close"))
+    hist = result.history
+    _, peak = _enf_reference(model.scene)
+    loads = np.array([r["load"] for r in hist])
+    assert loads.max() == pytest.approx(peak, rel=0.10)  # coarse mesh
+    assert hist[-1]["crack_length"] > model.scene.geometry.a0 + 3.0  # the crack jumped
+    # the arms touch behind the tip (a closed contact on the crack plane at x < a)
+    points, forces = model.specimen.contact.normal_forces()
+    on_plane = np.abs(points[:, 1]) < 1e-9
+    assert np.any(on_plane & (points[:, 0] < hist[-1]["crack_length"]) & (forces > 0))
+    assert max(r["contacts_closed"] for r in hist) > 0
+
+
+@pytest.mark.slow
+def test_enf_follows_the_analytical_branches():
+    model, result = _run("enf", {"loading.steps": 120})
+    _check_contract(result, ("delta", "load", "crack_length"))
+    kw, peak = _enf_reference(model.scene)
+    a0 = model.scene.geometry.a0
+    D = np.array([r["delta"] for r in result.history])
+    P = np.array([r["load"] for r in result.history])
+    a = np.array([r["crack_length"] for r in result.history])
+    assert P.max() == pytest.approx(peak, rel=0.08)
+    # before the peak: the linear branch O-B (Eq. 42)
+    pre = (a <= a0) & (P < 0.9 * peak)
+    slope = np.polyfit(D[pre], P[pre], 1)[0]
+    assert slope * float(enf_compliance(a0, **kw)) == pytest.approx(1.0, rel=0.05)
+    # after the drop, the stable branches of Eqs. 43 (a0 < a <= L) and 44 (a > L); the drop
+    # ends when the crack stops jumping: the first step after the peak that advances it by
+    # at most one sub-block
+    a_grid = np.linspace(0.72 * kw["L"], 1.99 * kw["L"], 4000)
+    D_ref, P_ref = enf_propagation(a_grid, G_IIc=model.scene.cohesive.G_IIc, **kw)
+    jump = int(np.argmax(P))
+    growth = np.diff(a[jump:])
+    arrested = jump + 1 + int(np.argmax(growth <= model.scene.mesh.dx * (1 + 1e-9)))
+    for lo, hi in ((a0, kw["L"]), (kw["L"], 2 * kw["L"])):
+        sel = (np.arange(P.size) > arrested) & (a > lo) & (a <= hi)
+        assert sel.sum() >= 5
+        err = P[sel] / np.interp(D[sel], D_ref, P_ref) - 1.0
+        assert np.abs(err).max() < 0.05, (lo, hi, err)
+
+
+def test_short_mmb_run_reports_the_lever_and_the_mouth_opening():
+    model, result = _run("mmb", {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 30,
+                                 "loading.max_delta": 0.6})
+    _check_contract(result, ("delta", "load", "lever_displacement"))
+    g = model.scene.geometry
+    L, c = g.length / 2, g.lever_c
+    last = result.history[-1]
+    # the rigid lever: its load point moves as prescribed (penalty ~1e-8 relative)
+    assert last["lever_displacement"] == pytest.approx(model.scene.loading.max_delta, rel=1e-6)
+    # the loads on the beam make P_I/P_II = (3c − L)/(4(c + L)); before the crack grows the
+    # mouth opening is the mode-I part: positive and smaller than the lever displacement
+    assert 0.0 < last["delta"] < last["lever_displacement"]
+    assert last["load"] > 0 and (3 * c - L) > 0
