@@ -9,7 +9,6 @@ from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
 from verification.analytic import enf_compliance, enf_critical_load, enf_propagation
 
-pytestmark = pytest.mark.usefixtures("serial_only")
 
 COARSE = {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60}
 
@@ -39,6 +38,7 @@ def _enf_reference(scene):
     return kw, float(enf_critical_load(g.a0, G_IIc=scene.cohesive.G_IIc, **kw))
 
 
+@pytest.mark.usefixtures("serial_only")
 def test_short_enf_run_presses_the_arms_together_behind_the_crack_tip():
     model, result = _run("enf", COARSE)
     _check_contract(result, ("delta", "load", "crack_length", "penetration", "open_close"))
@@ -55,6 +55,7 @@ def test_short_enf_run_presses_the_arms_together_behind_the_crack_tip():
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("serial_only")
 def test_enf_follows_the_analytical_branches():
     model, result = _run("enf", {"loading.steps": 120})
     _check_contract(result, ("delta", "load", "crack_length"))
@@ -83,6 +84,7 @@ def test_enf_follows_the_analytical_branches():
         assert np.abs(err).max() < 0.05, (lo, hi, err)
 
 
+@pytest.mark.usefixtures("serial_only")
 def test_short_mmb_run_reports_the_lever_and_the_mouth_opening():
     model, result = _run("mmb", {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 30,
                                  "loading.max_delta": 0.6})
@@ -96,3 +98,13 @@ def test_short_mmb_run_reports_the_lever_and_the_mouth_opening():
     # mouth opening is the mode-I part: positive and smaller than the lever displacement
     assert 0.0 < last["delta"] < last["lever_displacement"]
     assert last["load"] > 0 and (3 * c - L) > 0
+
+
+@pytest.mark.mpi
+def test_contact_under_mpi_says_it_is_serial_only():
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("checks the error on more than one rank (run under mpiexec -n 2)")
+    with pytest.raises(NotImplementedError, match="one MPI rank only"):
+        CDBBMModel(create_scene("enf", overrides=COARSE))
