@@ -108,3 +108,14 @@ def test_contact_under_mpi_says_it_is_serial_only():
         pytest.skip("checks the error on more than one rank (run under mpiexec -n 2)")
     with pytest.raises(NotImplementedError, match="one MPI rank only"):
         CDBBMModel(create_scene("enf", overrides=COARSE))
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_dcb_builds_no_contact_and_enf_no_inertia():
+    dcb = CDBBMModel(create_scene("dcb", overrides={"mesh.dx": 1.0, "mesh.dy": 0.25}))
+    assert dcb.specimen.contact is None
+    assert not any(t.name == "contact" for t in dcb.terms)
+    enf = CDBBMModel(create_scene("enf", overrides=COARSE))
+    names = [t.name for t in enf.terms]
+    assert "contact" in names and "inertia" not in names
+    assert not enf.system.has_mass
