@@ -173,6 +173,12 @@ class CDBBMModel:
                     load_factor=self.load_factor,
                 )
             )
+        return terms + self._body_and_point_terms()
+
+    def _body_and_point_terms(self) -> list[TermBase]:
+        """Point loads, inertia and gravity, when the scene calls for them."""
+        ctx, scene = self.ctx, self.scene
+        terms: list[TermBase] = []
         if scene.loading.point_loads:
             terms.append(
                 PointLoadTerm(ctx, np.array(scene.loading.point_loads), self.load_factor)
@@ -186,7 +192,7 @@ class CDBBMModel:
     def _create_block_terms(self) -> list[TermBase]:
         """Blocks in contact: bonding inside each block, contact between them (DDA)."""
         from .contact.surface import create_contact_surface
-        from .terms.contact import ContactTerm, create_contact_law
+        from .terms.contact import create_contact_term
 
         ctx, scene = self.ctx, self.scene
         E, B = scene.material.E, scene.geometry.thickness
@@ -196,25 +202,12 @@ class CDBBMModel:
             BondingTerm(ctx, create_bonding_springs(ctx)),
             FixedPointTerm(ctx, create_fixed_points(ctx, self.mesh_data.fixed_tag, k_fix)),
         ]
-        if scene.loading.point_loads:
-            terms.append(
-                PointLoadTerm(ctx, np.array(scene.loading.point_loads), self.load_factor)
-            )
-        if scene.effects.inertia:
-            terms.append(InertiaTerm(ctx))
-        if scene.effects.gravity:
-            terms.append(BodyForceTerm(ctx, self.load_factor))
+        terms += self._body_and_point_terms()
         if scene.effects.contact:
-            c = scene.contact
-            height = float(np.ptp(ctx.topology.polygons[:, :, 1], axis=1).min())
             surface = create_contact_surface(
                 ctx.topology, np.zeros(0, np.int64), np.zeros(0, np.int64)
             )
-            self.contact = ContactTerm(
-                ctx, surface, create_contact_law(ctx),
-                search_distance=c.search_distance or 0.25 * height,
-                penetration_tolerance=c.penetration_tolerance * height,
-            )
+            self.contact = create_contact_term(ctx, surface)
             terms.append(self.contact)
         return terms
 

@@ -33,7 +33,7 @@ from .post import PointDisplacement
 from .terms import BondingTerm, ElasticityTerm, FixedPointTerm, InertiaTerm, TermBase
 from .terms.bonding import create_bonding_springs
 from .terms.cohesive import CohesiveTerm, create_cohesive_law, create_cohesive_springs
-from .terms.contact import ContactTerm, create_contact_law
+from .terms.contact import ContactTerm, create_contact_term
 from .terms.fixed_points import create_point_springs
 from .terms.lever import LeverTerm
 
@@ -122,12 +122,7 @@ def _create_contact(
     surface = create_contact_surface(
         ctx.topology, np.flatnonzero(precrack), potential, boundary=c.boundary
     )
-    height = _smallest_height(ctx)
-    search = c.search_distance or 0.25 * height
-    contact = ContactTerm(
-        ctx, surface, create_contact_law(ctx), search_distance=search,
-        penetration_tolerance=c.penetration_tolerance * height,
-    )
+    contact = create_contact_term(ctx, surface)
     if cohesive is not None and fracture is not None:
         rows = potential
         if ctx.scene.cohesive.layout == "vertex":
@@ -135,11 +130,6 @@ def _create_contact(
         contact.link_cohesive(cohesive, rows)
     return contact
 
-
-def _smallest_height(ctx: SubBlockContext) -> float:
-    """Smallest sub-block extent in y [mm] (over this rank's cells)."""
-    ys = np.ptp(ctx.topology.polygons[:, :, 1], axis=1)
-    return float(ys[ys > 0].min())
 
 
 def create_specimen(ctx: SubBlockContext) -> FractureSpecimen:

@@ -61,14 +61,26 @@ def screenshot_subblocks(
     window_size: tuple[int, int] = (1600, 500),
 ) -> Path:
     """Save an off-screen picture of the deformed sub-blocks coloured by ``field``."""
+    grid = create_subblock_grid(ctx, unknowns, scale)
+    plotter = _plotter(grid, field, window_size, line_width=0.5)
+    return _save(plotter, title, path)
+
+
+def _plotter(grid: Any, field: str, window_size: tuple[int, int], *, line_width: float) -> Any:
+    """An off-screen plotter showing the sub-blocks of ``grid`` coloured by ``field``."""
     import pyvista
 
     pyvista.OFF_SCREEN = True
-    grid = create_subblock_grid(ctx, unknowns, scale)
     plotter = pyvista.Plotter(off_screen=True, window_size=list(window_size))
-    plotter.add_mesh(grid, scalars=field, show_edges=True, edge_color="gray", line_width=0.5,
-                     cmap="coolwarm", scalar_bar_args={"title": f"{field} [MPa]", "vertical": True,
+    plotter.add_mesh(grid, scalars=field, show_edges=True, edge_color="gray",
+                     line_width=line_width, cmap="coolwarm",
+                     scalar_bar_args={"title": f"{field} [MPa]", "vertical": True,
                                       "position_x": 0.92, "position_y": 0.1})
+    return plotter
+
+
+def _save(plotter: Any, title: str, path: Path) -> Path:
+    """Title, a tight x–y view, the PNG; close the plotter."""
     if title:
         plotter.add_text(title, font_size=10)
     plotter.view_xy()
@@ -107,14 +119,8 @@ def screenshot_fracture(
         title: Text in the corner.
         window_size: Picture size [px].
     """
-    import pyvista
-
-    pyvista.OFF_SCREEN = True
     grid = create_subblock_grid(ctx, unknowns, scale)
-    plotter = pyvista.Plotter(off_screen=True, window_size=list(window_size))
-    plotter.add_mesh(grid, scalars=field, show_edges=True, edge_color="gray", line_width=0.3,
-                     cmap="coolwarm", scalar_bar_args={"title": f"{field} [MPa]", "vertical": True,
-                                      "position_x": 0.92, "position_y": 0.1})
+    plotter = _plotter(grid, field, window_size, line_width=0.3)
     topo, cu = ctx.topology, ctx.cell_unknowns(unknowns)
 
     def moved(points: npt.NDArray[np.float64], cells: npt.NDArray[np.int32]) -> Any:
@@ -139,10 +145,4 @@ def screenshot_fracture(
             vec = np.zeros((force.size, 3))
             vec[:, :2] = p.normal[closed] * (length * force / max(force.max(), 1e-300))[:, None]
             plotter.add_arrows(pts, vec, color="black")
-    if title:
-        plotter.add_text(title, font_size=10)
-    plotter.view_xy()
-    plotter.camera.tight(padding=0.05)
-    plotter.screenshot(str(path))
-    plotter.close()
-    return path
+    return _save(plotter, title, path)

@@ -41,7 +41,13 @@ from ..springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
 from .base import Operator, TermBase
 from .spring_term import add_coo_to_petsc
 
-__all__ = ["MAX_PENALTY_INCREASES", "ContactTerm", "create_contact_law", "penalty_factor"]
+__all__ = [
+    "MAX_PENALTY_INCREASES",
+    "ContactTerm",
+    "create_contact_law",
+    "create_contact_term",
+    "penalty_factor",
+]
 
 MAX_PENALTY_INCREASES = 4  # per step attempt; each at most ×10
 
@@ -60,6 +66,22 @@ def create_contact_law(ctx: SubBlockContext) -> ContactLaw:
         k_shear=c.shear_ratio * k_n,
         friction=math.tan(math.radians(c.friction_angle)),
         cohesion=c.cohesion * B,
+    )
+
+
+def create_contact_term(ctx: SubBlockContext, surface: ContactSurface) -> ContactTerm:
+    """The contact term of the scene's ``contact`` section on ``surface``.
+
+    Lengths scale with the smallest sub-block height h_min [mm]: the search distance
+    defaults to h_min/4 and the penetration tolerance is ``penetration_tolerance``·h_min.
+    """
+    c = ctx.scene.contact
+    heights = np.ptp(ctx.topology.polygons[:, :, 1], axis=1)
+    height = float(heights[heights > 0].min())
+    return ContactTerm(
+        ctx, surface, create_contact_law(ctx),
+        search_distance=c.search_distance or 0.25 * height,
+        penetration_tolerance=c.penetration_tolerance * height,
     )
 
 
