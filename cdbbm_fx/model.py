@@ -405,6 +405,22 @@ class CDBBMModel:
         }
 
 
+def _run_linear(plan: _PlanBase, on_step: Callable[[Any], None]) -> None:
+    """A linear scene: DDA steps when it has inertia, else one static solve."""
+    model = plan.model
+    s = model.scene.solver
+    if model.scene.effects.inertia:
+        stepper = DDAStepper(
+            model.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
+            prefix=s.petsc_prefix, lu_package=s.lu_package, timer=model.timer,
+        )
+        plan.num_steps = stepper.num_steps  # before the run: progress lines use it
+        stepper.run(on_step)
+    else:
+        on_step(solve_static(model.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
+                             timer=model.timer))
+
+
 class _PlanBase:
     """How one kind of case is stepped, measured and summarised."""
 
@@ -435,17 +451,7 @@ class _BeamPlan(_PlanBase):
         self.tip_probe = PointDisplacement(model.ctx, self.tip[None, :])
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
-        m, s = self.model, self.model.scene.solver
-        if m.scene.effects.inertia:
-            stepper = DDAStepper(
-                m.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
-                prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
-            )
-            self.num_steps = stepper.num_steps
-            stepper.run(on_step)
-        else:
-            on_step(solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
-                                 timer=m.timer))
+        _run_linear(self, on_step)
 
     def record(self, state: StepState) -> dict[str, float]:
         m = self.model
@@ -643,20 +649,10 @@ class _BlocksPlan(_PlanBase):
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         from .contact_stepping import ContactStepper
-        from .stepping import DDAStepper, solve_static
 
         m, s = self.model, self.model.scene.solver
         if m.contact is None:  # no contact: the plain static solve or DDA steps
-            if m.scene.effects.inertia:
-                stepper = DDAStepper(
-                    m.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
-                    prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
-                )
-                self.num_steps = stepper.num_steps
-                stepper.run(on_step)
-            else:
-                on_step(solve_static(m.system, prefix=s.petsc_prefix,
-                                     lu_package=s.lu_package, timer=m.timer))
+            _run_linear(self, on_step)
             return
         self.stepper = ContactStepper(
             m.system, m.contact, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
