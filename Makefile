@@ -39,6 +39,7 @@ test: venv
 
 test-slow: venv
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
+	$(VENV)/bin/mpiexec -n $(NP) $(PY) -m pytest -m "mpi and slow" -p no:cacheprovider -q $(PYTEST_ARGS)
 
 benchmark: venv
 	$(PY) benchmarks/dcb.py

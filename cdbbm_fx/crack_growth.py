@@ -330,8 +330,13 @@ class QuasiStaticCrackStepper:
         sys_, coh, timer = self.system, self.cohesive, self.timer
         sys_.assemble_rhs(b, t_new)
         if self.contact is not None:  # the contact springs' constant part and friction
-            f_c = -self.contact.internal_force(np.zeros(sys_.ctx.num_local_dofs))
-            b.array[:] += f_c[: b.getLocalSize()]  # contact is serial: every DOF is owned
+            from petsc4py import PETSc
+
+            f_c = self._work[1]
+            with f_c.localForm() as loc:
+                loc.array[:] = -self.contact.internal_force(np.zeros(sys_.ctx.num_local_dofs))
+            f_c.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            b.axpy(1.0, f_c)
         for it in range(1, max_iterations + 1):
             self._assemble_operator(A, base, reference)
             t0 = time.perf_counter()

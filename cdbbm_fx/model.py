@@ -542,7 +542,7 @@ class _FracturePlan(_PlanBase):
         damaged, failed = spec.cohesive.counts()
         contact = spec.contact
         if contact is not None:  # its spring energy is in ``elastic`` (a stiffness term)
-            dissipated += contact.friction_dissipation
+            dissipated += contact.friction_dissipation()
         residual = self.work - elastic - dissipated
         scale = max(abs(self.work), 1e-300)
         self.max_residual = max(self.max_residual, abs(residual) / scale)
@@ -570,7 +570,7 @@ class _FracturePlan(_PlanBase):
                 "open_close": state.open_close,
                 "contacts_closed": counts["sliding"] + counts["locked"],
                 "penetration": contact.penetration(state.unknowns),
-                "friction_dissipation": contact.friction_dissipation,
+                "friction_dissipation": contact.friction_dissipation(),
             })
         return row
 
@@ -616,7 +616,7 @@ class _FracturePlan(_PlanBase):
                     "pattern_rebuilds": contact.pattern_rebuilds,
                     "penalty_increases": contact.penalty_increases,
                     "final_k_normal": contact.law.k_normal,
-                    "friction_dissipation": contact.friction_dissipation,
+                    "friction_dissipation": contact.friction_dissipation(),
                 }
             if self.stepper.solver is not None:
                 summary["factorizations"] = self.stepper.solver.factorizations
@@ -689,11 +689,10 @@ class _BlocksPlan(_PlanBase):
             "penetration": 0.0,
         }
         if contact is not None:
-            _, forces = contact.normal_forces()
             counts = contact.counts()
             row.update({
-                "load": float(forces.sum()),
-                "friction_dissipation": contact.friction_dissipation,
+                "load": contact.total_normal_force(),
+                "friction_dissipation": contact.friction_dissipation(),
                 "contacts_closed": counts["sliding"] + counts["locked"],
                 "penetration": contact.penetration(state.unknowns),
             })
@@ -710,6 +709,6 @@ class _BlocksPlan(_PlanBase):
                 "pattern_rebuilds": contact.pattern_rebuilds,
                 "penalty_increases": contact.penalty_increases,
                 "final_k_normal": contact.law.k_normal,
-                "friction_dissipation": contact.friction_dissipation,
+                "friction_dissipation": contact.friction_dissipation(),
                 "final_states": contact.counts(),
             }

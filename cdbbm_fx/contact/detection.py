@@ -23,6 +23,7 @@ Everything is vectorised over the candidate pairs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -95,6 +96,8 @@ def detect_contacts(
     cell_unknowns: npt.NDArray[np.float64],
     search_distance: float,
     slave_cells: npt.NDArray[np.bool_] | None = None,
+    pair_filter: Callable[[npt.NDArray[np.int32], npt.NDArray[np.int32]],
+                          npt.NDArray[np.bool_]] | None = None,
 ) -> ContactPairs:
     """Vertex–edge contacts of the active sides in the current configuration.
 
@@ -105,6 +108,8 @@ def detect_contacts(
         cell_unknowns: Sub-block unknowns ``(num_local, 6)``.
         search_distance: Largest gap [mm] (and overlap past an edge end) still detected.
         slave_cells: Cells whose vertices may be slaves (owned cells), or None for all.
+        pair_filter: ``f(slave_cells, master_cells)`` → which candidate pairs may carry a
+            contact (parallel runs keep pairs the matrix layout can hold), or None.
 
     Returns:
         At most one contact per vertex location.
@@ -141,6 +146,8 @@ def detect_contacts(
     vi, mi = pairs["i"].astype(np.int64), pairs["j"].astype(np.int64)
     # narrow phase
     ok = v_cell[vi] != surface.cells[sides][mi]
+    if pair_filter is not None:
+        ok &= pair_filter(v_cell[vi], surface.cells[sides][mi])
     facing = np.einsum("ij,ij->i", normal[v_side[vi]], normal[mi]) < -0.5
     ok &= facing
     vi, mi = vi[ok], mi[ok]

@@ -100,9 +100,14 @@ class ContactTerm(TermBase):
         penetration_tolerance: Largest penetration accepted [mm] (reported; a step whose
             converged contacts penetrate more is cut by the steppers).
 
+    Parallel runs: each rank detects the contacts whose vertex lies on a sub-block it owns,
+    against the sides of its owned and ghost sub-blocks. Crack faces are interior facets,
+    so the sub-block across one is always a ghost (``GhostMode.shared_facet``); contact on
+    the outer boundary is serial-only, since the boundary sides of ghosts are not known.
+    Counts, penetration and friction work are reduced over ranks.
+
     Raises:
-        NotImplementedError: Under MPI with more than one rank (contact pairs may join
-            sub-blocks on different ranks that are not ghosts of each other).
+        NotImplementedError: Under MPI when the surface includes the outer boundary.
     """
 
     name: ClassVar[str] = "contact"
@@ -118,11 +123,11 @@ class ContactTerm(TermBase):
         penetration_tolerance: float,
     ) -> None:
         super().__init__(ctx)
-        if ctx.comm.size > 1:
+        if ctx.comm.size > 1 and ctx.comm.allreduce(int(np.count_nonzero(~surface.crack))):
             raise NotImplementedError(
-                "contact (effects.contact = true) runs on one MPI rank only: contact pairs can "
-                "join sub-blocks on different ranks that are not ghosts of each other. Run "
-                "this scene without mpirun, or set effects.contact = false"
+                "contact on the outer boundary (contact.boundary = true) runs on one MPI rank "
+                "only: the boundary sides of sub-blocks on other ranks are not known here. Run "
+                "this scene without mpirun, or set contact.boundary = false (crack faces only)"
             )
         self.surface = surface
         self.law = law
@@ -136,10 +141,11 @@ class ContactTerm(TermBase):
         self._loc_shear = np.zeros(n_loc)
         self._loc_sign = np.zeros(n_loc)
         self.pairs: ContactPairs | None = None
+        self._neighbours = self._facet_neighbour_keys() if ctx.comm.size > 1 else None
         self._pattern = self._potential_pairs()
         self.needs_new_pattern = False
         # statistics
-        self.friction_dissipation = 0.0
+        self._friction_work = 0.0  # this rank's share
         self.max_penetration = 0.0
         self.open_close_iterations = 0
         self.detections = 0
@@ -147,6 +153,25 @@ class ContactTerm(TermBase):
         self.penalty_increases = 0
 
     # -- sparsity ------------------------------------------------------------------------
+    def _facet_neighbour_keys(self) -> npt.NDArray[np.int64]:
+        """Sorted keys i·n + j of the sub-block pairs sharing a facet (both orders)."""
+        c = self.ctx.topology.interior.cells.astype(np.int64)
+        n = self.ctx.topology.num_local
+        return np.unique(np.concatenate([c[:, 0] * n + c[:, 1], c[:, 1] * n + c[:, 0]]))
+
+    def _pair_filter(
+        self, slave: npt.NDArray[np.int32], master: npt.NDArray[np.int32]
+    ) -> npt.NDArray[np.bool_]:
+        """Pairs a parallel matrix layout can hold: both owned, or facet neighbours.
+
+        Facet neighbours are ghosts of each other's ranks (``GhostMode.shared_facet``).
+        """
+        topo = self.ctx.topology
+        both_owned = (slave < topo.num_owned) & (master < topo.num_owned)
+        assert self._neighbours is not None
+        keys = slave.astype(np.int64) * topo.num_local + master
+        return both_owned | np.isin(keys, self._neighbours)
+
     def _potential_pairs(self) -> set[tuple[int, int]]:
         """Cell pairs near each other on the contact surface (reserved in the sparsity)."""
         from scipy.spatial import cKDTree
@@ -159,7 +184,10 @@ class ContactTerm(TermBase):
         longest = float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).max())
         radius = 2.0 * longest + 2.0 * self.search_distance
         pairs = cKDTree(topo.centroids[cells]).query_pairs(radius, output_type="ndarray")
-        return {(int(a), int(b)) for a, b in np.sort(cells[pairs], axis=1)}
+        pairs = np.sort(cells[pairs], axis=1)
+        if self._neighbours is not None:
+            pairs = pairs[self._pair_filter(pairs[:, 0], pairs[:, 1])]
+        return {(int(a), int(b)) for a, b in pairs}
 
     @override
     def coupled_cells(self) -> npt.NDArray[np.int32]:
@@ -193,8 +221,12 @@ class ContactTerm(TermBase):
         """Detect the contacts of the committed configuration and set their states."""
         topo = self.ctx.topology
         cu = self.ctx.cell_unknowns(unknowns)
+        owned = np.zeros(topo.num_local, bool)
+        owned[: topo.num_owned] = True
         pairs = detect_contacts(
-            self.surface, self.locations, topo.centroids, cu, self.search_distance
+            self.surface, self.locations, topo.centroids, cu, self.search_distance,
+            slave_cells=owned,
+            pair_filter=self._pair_filter if self._neighbours is not None else None,
         )
         self.detections += 1
         self.pairs = pairs
@@ -316,9 +348,9 @@ class ContactTerm(TermBase):
         friction force counts as a change too (friction lags the normal force by one
         iterate).
         """
-        if self.pairs is None or self.pairs.size == 0:
-            return 0
         self.open_close_iterations += 1
+        if self.pairs is None or self.pairs.size == 0:
+            return int(self.ctx.comm.allreduce(0))
         cu = self.ctx.cell_unknowns(unknowns)
         gap, xi = self._gap(cu), self._xi(cu)
         trial_shear = -self.law.k_shear * (xi - self._anchor)
@@ -339,7 +371,7 @@ class ContactTerm(TermBase):
         changes = result.changed + int(np.count_nonzero(~settled & (self.states == SLIDING)))
         if result.changed:
             self._entries = None
-        return changes
+        return int(self.ctx.comm.allreduce(changes))
 
     def stiffen(self, factor: float) -> None:
         """Raise the penalty stiffnesses by ``factor`` (DDA's remedy for deep penetration).
@@ -354,12 +386,16 @@ class ContactTerm(TermBase):
         self._entries = None
 
     def penetration(self, unknowns: npt.NDArray[np.float64]) -> float:
-        """Largest penetration −g [mm] of the closed contacts (0 when none penetrates)."""
-        if self.pairs is None or self.pairs.size == 0:
-            return 0.0
-        gap = self._gap(self.ctx.cell_unknowns(unknowns))
-        closed = self.states != OPEN
-        return float(max(0.0, -gap[closed].min())) if np.any(closed) else 0.0
+        """Largest penetration −g [mm] of the closed contacts, 0 when none (collective)."""
+        from mpi4py import MPI
+
+        local = 0.0
+        if self.pairs is not None and self.pairs.size:
+            gap = self._gap(self.ctx.cell_unknowns(unknowns))
+            closed = self.states != OPEN
+            if np.any(closed):
+                local = float(max(0.0, -gap[closed].min()))
+        return float(self.ctx.comm.allreduce(local, op=MPI.MAX))
 
     def commit(self, unknowns: npt.NDArray[np.float64]) -> None:
         """Accept the step: store states and shear forces per location, add friction work.
@@ -369,13 +405,13 @@ class ContactTerm(TermBase):
         """
         self.surface.just_opened[:] = False
         self._open_failed_interfaces()
+        self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
         if self.pairs is None or self.pairs.size == 0:
             return
         cu = self.ctx.cell_unknowns(unknowns)
         xi = self._xi(cu)
         slip = xi - self.xi_start
-        self.friction_dissipation += float(np.sum(np.abs(self._friction() * slip)))
-        self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
+        self._friction_work += float(np.sum(np.abs(self._friction() * slip)))
         shear = np.where(self.states == LOCKED, -self.law.k_shear * (xi - self._anchor), 0.0)
         loc = self.pairs.location
         self._loc_state[:] = OPEN  # locations without a contact this step are open
@@ -406,15 +442,26 @@ class ContactTerm(TermBase):
         e += 0.5 * self.law.k_shear * np.sum((xi - self._anchor)[locked] ** 2)
         return float(e)
 
+    def friction_dissipation(self) -> float:
+        """Work dissipated by friction so far [N·mm] (collective)."""
+        return float(self.ctx.comm.allreduce(self._friction_work))
+
     def counts(self) -> dict[str, int]:
-        """Number of contacts per state (this step)."""
+        """Number of contacts per state in this step, over all ranks (collective)."""
         s = self.states if self.pairs is not None else np.zeros(0, np.int8)
-        return {"open": int(np.count_nonzero(s == OPEN)),
-                "sliding": int(np.count_nonzero(s == SLIDING)),
-                "locked": int(np.count_nonzero(s == LOCKED))}
+        local = np.array([np.count_nonzero(s == state) for state in (OPEN, SLIDING, LOCKED)])
+        from .._mpi import allreduce_array
+
+        total = allreduce_array(self.ctx.comm, local)
+        return {"open": int(total[0]), "sliding": int(total[1]), "locked": int(total[2])}
+
+    def total_normal_force(self) -> float:
+        """Sum of the closed contacts' normal forces [N] over all ranks (collective)."""
+        _, forces = self.normal_forces()
+        return float(self.ctx.comm.allreduce(float(forces.sum())))
 
     def normal_forces(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """Positions [mm] (reference slave vertex) and normal forces [N] of closed contacts."""
+        """Positions [mm] (slave vertices) and normal forces [N] of this rank's contacts."""
         if self.pairs is None:
             return np.zeros((0, 2)), np.zeros(0)
         closed = self.states != OPEN

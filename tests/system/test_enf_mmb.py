@@ -9,7 +9,6 @@ from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
 from verification.analytic import enf_compliance, enf_critical_load, enf_propagation
 
-
 COARSE = {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60}
 
 
@@ -101,13 +100,35 @@ def test_short_mmb_run_reports_the_lever_and_the_mouth_opening():
 
 
 @pytest.mark.mpi
-def test_contact_under_mpi_says_it_is_serial_only():
+def test_boundary_contact_and_the_lever_under_mpi_say_they_are_serial_only():
     from mpi4py import MPI
 
     if MPI.COMM_WORLD.size == 1:
         pytest.skip("checks the error on more than one rank (run under mpiexec -n 2)")
     with pytest.raises(NotImplementedError, match="one MPI rank only"):
-        CDBBMModel(create_scene("enf", overrides=COARSE))
+        CDBBMModel(create_scene("enf", overrides={**COARSE, "contact.boundary": True}))
+    with pytest.raises(NotImplementedError, match="run the MMB on one rank"):
+        CDBBMModel(create_scene("mmb", overrides={"mesh.dx": 0.5, "mesh.dy": 0.25}))
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_parallel_enf_matches_serial():
+    """Crack-face contact in parallel: the same curve as one rank, up to the few vertex
+    locations on the partition boundary that get a contact from each side (measured 5e-4)."""
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    if comm.size == 1:
+        pytest.skip("compares a parallel run with a serial one (run under mpiexec -n 2)")
+    scene = create_scene("enf", overrides=COARSE)
+    parallel = CDBBMModel(scene, comm).run(None).history
+    if comm.rank == 0:
+        serial = CDBBMModel(scene, MPI.COMM_SELF).run(None).history
+        assert len(serial) == len(parallel)
+        loads = np.array([[r["load"], q["load"]] for r, q in zip(serial, parallel, strict=True)])
+        np.testing.assert_allclose(loads[:, 1], loads[:, 0], rtol=2e-3, atol=1e-6)
+        assert parallel[-1]["crack_length"] == pytest.approx(serial[-1]["crack_length"])
 
 
 @pytest.mark.usefixtures("serial_only")
