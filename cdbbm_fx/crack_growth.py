@@ -188,11 +188,8 @@ class QuasiStaticCrackStepper:
                 ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
                 if not ok:  # a local snap-back: relax into the next stable state
                     self.fallbacks += 1
-                    coh.reset_trial()
-                    if contact is not None:
-                        contact.reset_trial()
+                    coh.reset_trial()  # the contact states stay as last decided
                     self._restore(x)
-                    rounds = 0
             if not ok:
                 ok, more = self._attempt_secant(
                     t_new, base, reference, A, solver, b, x,
