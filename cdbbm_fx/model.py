@@ -22,6 +22,7 @@ from ._compat import import_dolfinx, versions
 from ._mpi import allreduce_array
 from .context import SubBlockContext, create_context
 from .crack_growth import CrackStepState, QuasiStaticCrackStepper
+from .dynamic_crack import DynamicCrackState, DynamicCrackStepper
 from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
@@ -43,7 +44,13 @@ from .terms import (
 )
 from .terms.fixed_points import create_fixed_points
 
-__all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult"]
+__all__ = [
+    "DYNAMIC_FRACTURE_COLUMNS",
+    "FRACTURE_COLUMNS",
+    "HISTORY_COLUMNS",
+    "CDBBMModel",
+    "RunResult",
+]
 
 FRACTURE_COLUMNS = (
     "step",
@@ -61,6 +68,10 @@ FRACTURE_COLUMNS = (
     "dissipated_energy",
     "energy_residual",
 )
+
+#: Dynamic crack growth adds the step size [ms] and the energy the dynamic ratio removed
+#: (the residual then excludes it).
+DYNAMIC_FRACTURE_COLUMNS = (*FRACTURE_COLUMNS, "damped_energy", "dt")
 
 HISTORY_COLUMNS = (
     "step",
@@ -234,7 +245,13 @@ class CDBBMModel:
         t_start = time.perf_counter()
         if out_dir is not None and rank0:
             out_dir.mkdir(parents=True, exist_ok=True)
-        plan = _FracturePlan(self) if self.specimen is not None else _BeamPlan(self)
+        plan: _PlanBase
+        if self.specimen is None:
+            plan = _BeamPlan(self)
+        elif scene.effects.inertia:
+            plan = _DynamicFracturePlan(self)
+        else:
+            plan = _FracturePlan(self)
         writer = HistoryWriter(
             out_dir / "history.csv" if (out_dir is not None and rank0) else None, plan.columns
         )
@@ -442,17 +459,12 @@ class _FracturePlan(_PlanBase):
     def __init__(self, model: CDBBMModel) -> None:
         super().__init__(model)
         scene = model.scene
-        if scene.effects.inertia:
-            raise SceneError(
-                f"case {scene.case}: dynamic crack growth (effects.inertia = true) is not "
-                "implemented yet; the quasi-static secant solver runs with inertia off"
-            )
         t_end = scene.loading.max_delta / scene.loading.rate
         self.times = np.linspace(0.0, t_end, scene.loading.steps + 1)[1:]
         self.num_steps = len(self.times)
         self.work = 0.0
         self.previous = (0.0, 0.0)  # (prescribed opening, load)
-        self.stepper: QuasiStaticCrackStepper | None = None
+        self.stepper: QuasiStaticCrackStepper | DynamicCrackStepper | None = None
         self.max_residual = 0.0
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
@@ -471,6 +483,11 @@ class _FracturePlan(_PlanBase):
         self.stepper.run(on_step)
 
     def record(self, state: CrackStepState) -> dict[str, float]:
+        return self._measure(state, 0.0, 0.0)
+
+    def _measure(self, state: CrackStepState | DynamicCrackState, kinetic: float,
+                 damped: float) -> dict[str, float]:
+        """The history row of a step; the residual is W − U − K − D − ``damped``."""
         m = self.model
         spec = m.specimen
         assert spec is not None and spec.cohesive is not None
@@ -487,7 +504,7 @@ class _FracturePlan(_PlanBase):
         )
         dissipated = spec.cohesive.dissipated_energy()
         damaged, failed = spec.cohesive.counts()
-        residual = self.work - elastic - dissipated
+        residual = self.work - elastic - kinetic - dissipated - damped
         scale = max(abs(self.work), 1e-300)
         self.max_residual = max(self.max_residual, abs(residual) / scale)
         return {
@@ -502,7 +519,7 @@ class _FracturePlan(_PlanBase):
             "cuts": state.cuts,
             "external_work": self.work,
             "elastic_energy": elastic,
-            "kinetic_energy": 0.0,
+            "kinetic_energy": kinetic,
             "dissipated_energy": dissipated,
             "energy_residual": residual,
         }
@@ -542,3 +559,47 @@ class _FracturePlan(_PlanBase):
                 summary["factorizations"] = self.stepper.solver.factorizations
                 summary["linear_solves"] = self.stepper.solver.solves
                 summary["krylov_iterations"] = self.stepper.solver.krylov_iterations
+
+
+class _DynamicFracturePlan(_FracturePlan):
+    """Fracture specimens with inertia: DDA time steps (Eq. 8) with cohesive springs.
+
+    The base time step is ``t_end / loading.steps`` with ``t_end = max_delta / rate``, the
+    same opening increments as the quasi-static run (``solver.dt`` is the cantilever's
+    fixed step and is not used here); steps are halved at crack jumps (``solver.max_cuts``).
+    """
+
+    columns = DYNAMIC_FRACTURE_COLUMNS
+
+    def execute(self, on_step: Callable[[Any], None]) -> None:
+        m, s = self.model, self.model.scene.solver
+        spec = m.specimen
+        assert spec is not None
+        if spec.cohesive is None:
+            raise SceneError(f"case {m.scene.case}: effects.cohesive = false is not supported "
+                             "by the fracture solver yet")
+        self.stepper = DynamicCrackStepper(
+            m.system, spec.cohesive, t_end=float(self.times[-1]), num_steps=len(self.times),
+            dynamic_ratio=s.dynamic_ratio, max_iterations=s.max_iterations,
+            tolerance=s.tolerance, max_cuts=s.max_cuts, prefix=s.petsc_prefix,
+            lu_package=s.lu_package, timer=m.timer,
+        )
+        self.stepper.run(on_step)
+
+    def record(self, state: DynamicCrackState) -> dict[str, float]:  # type: ignore[override]
+        row = self._measure(state, state.kinetic_energy, state.damped_energy)
+        row["damped_energy"] = state.damped_energy
+        row["dt"] = state.dt
+        return row
+
+    def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
+        super().finish(summary, result, out_dir)
+        if isinstance(self.stepper, DynamicCrackStepper):
+            hist = result.history
+            summary["dynamics"] = {
+                "base_dt_ms": self.stepper.dt,
+                "smallest_dt_ms": self.stepper.smallest_dt,
+                "dynamic_ratio": self.stepper.ratio,
+                "max_kinetic_energy": max((r["kinetic_energy"] for r in hist), default=0.0),
+                "damped_energy": hist[-1]["damped_energy"] if hist else 0.0,
+            }
