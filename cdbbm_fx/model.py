@@ -524,6 +524,22 @@ class _FracturePlan(_PlanBase):
             "energy_residual": residual,
         }
 
+    def _compliance_ratio(self, hist: list[dict[str, float]]) -> float | None:
+        """DCB: D over G_Ic·B·(advance of the beam-theory compliance crack length)."""
+        scene = self.model.scene
+        if scene.case != "dcb" or len(hist) < 2:
+            return None
+        g, E, Gc = scene.geometry, scene.material.E, scene.cohesive.G_Ic
+        EI = E * g.thickness * g.half_height**3 / 12.0
+
+        def length(row: dict[str, float]) -> float:
+            return float((1.5 * EI * row["delta"] / row["load"]) ** (1.0 / 3.0))
+
+        if hist[0]["load"] <= 0 or hist[-1]["load"] <= 0:
+            return None
+        span = length(hist[-1]) - length(hist[0])
+        return hist[-1]["dissipated_energy"] / (Gc * g.thickness * span) if span > 0 else None
+
     def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
         spec, hist = self.model.specimen, result.history
         assert spec is not None
@@ -541,14 +557,34 @@ class _FracturePlan(_PlanBase):
             rate = None
             if np.count_nonzero(grown) >= 5 and np.ptp(a[grown]) > 0:
                 rate = float(np.polyfit(a[grown], D[grown], 1)[0]) / (Gc * B)
+            # the same over the propagation branch as a whole: dissipation between its first
+            # and last steps over G_Ic·B times the crack advance between them
+            propagation = None
+            if np.count_nonzero(grown) >= 2:
+                i0 = int(np.argmax(grown))
+                span = a[-1] - a[i0]
+                if span > 0:
+                    propagation = float((D[-1] - D[i0]) / (Gc * B * span))
             summary["dissipation_check"] = {
                 "crack_advance": advance,
                 "G_Ic_B_advance": Gc * B * advance,
                 "ratio": last["dissipated_energy"] / (Gc * B * advance) if advance > 0 else None,
+                "process_zone_energy": spec.cohesive.process_zone_energy()
+                if spec.cohesive is not None else 0.0,
                 "rate_ratio": rate,
+                "propagation_ratio": propagation,
+                "propagation_advance": float(a[-1] - a[int(np.argmax(grown))])
+                if np.any(grown) else 0.0,
+                "compliance_ratio": self._compliance_ratio(hist),
                 "note": "ratio: total dissipation over G_Ic·B·(crack length − a0), the "
-                "crack length being the far end of the furthest failed interface; rate_ratio: "
-                "the slope dD/da on the propagation branch over G_Ic·B",
+                "crack length being the far end of the furthest failed interface (the "
+                "process zone ahead of it, process_zone_energy, counts in the dissipation "
+                "but not in the advance); rate_ratio: the slope dD/da on the propagation "
+                "branch (a ≥ a0 + 2 mm) over G_Ic·B; propagation_ratio: the dissipation "
+                "between the first and the last step of that branch over G_Ic·B times the "
+                "advance between them; compliance_ratio (DCB): total dissipation over "
+                "G_Ic·B times the advance of the compliance crack length "
+                "(3EIΔ/(2P))^(1/3) (beam theory) since the first step",
             }
             summary["max_energy_residual"] = self.max_residual
         if self.stepper is not None:

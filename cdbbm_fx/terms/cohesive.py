@@ -322,6 +322,16 @@ class CohesiveTerm(SpringTermBase):
         local = float(np.sum(self.areas * dissipated_energy_density(self.law, self.state)))
         return float(self.ctx.comm.allreduce(local))
 
+    def process_zone_energy(self) -> float:
+        """Energy dissipated by the damaged springs that have not failed [N·mm] (collective).
+
+        The process zone ahead of the crack tip: it counts in :meth:`dissipated_energy`
+        but not in the crack length of :meth:`crack_tip_x`.
+        """
+        density = dissipated_energy_density(self.law, self.state)
+        local = float(np.sum(self.areas[~self.state.failed] * density[~self.state.failed]))
+        return float(self.ctx.comm.allreduce(local))
+
     def counts(self) -> tuple[int, int]:
         """(damaged but intact, failed) spring counts over all ranks (committed)."""
         failed = self.state.failed
