@@ -104,6 +104,9 @@ class QuasiStaticCrackStepper:
         self.total_cuts = 0
         self.fallbacks = 0
         self.monotone = False
+        # Newton iterations in a row that do not halve the best residual before the step
+        # is given up as a local snap-back (0 disables; each wasted iteration costs a solve)
+        self.stall_limit = 3
         self.solver: ReusedFactorSolver | None = None
 
     def run(self, on_step: Callable[[CrackStepState], None]) -> CrackStepState | None:
@@ -186,10 +189,13 @@ class QuasiStaticCrackStepper:
         sys_.assemble_rhs(b, t_new)
         b_norm = b.norm()
         r_norm = self._residual(x, base, b, r, q)
+        stalled, best = 0, r_norm
         for it in range(1, self.max_iterations + 1):
             if it > 1 and r_norm <= self.residual_tolerance * b_norm:
                 x.copy(committed)  # the history at x is already the linearised one
                 return True, it - 1
+            if stalled >= self.stall_limit:  # no equilibrium nearby: a local snap-back
+                return False, it - 1
             coh.register_iterate()
             self._assemble_operator(A, base, reference)
             t0 = time.perf_counter()
@@ -206,6 +212,10 @@ class QuasiStaticCrackStepper:
                 x.axpy(-0.5 * alpha, dx)
                 alpha *= 0.5
                 r_norm = self._residual(x, base, b, r, q)
+            if r_norm < 0.5 * best:
+                best, stalled = r_norm, 0
+            else:
+                stalled += 1
         return False, self.max_iterations
 
     def _assemble_operator(self, A: Any, base: Any, reference: Any) -> None:

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""DCB verification (paper Sec. 7.2, Figs. 14–15, Table 2): CDBBM runs against beam theory.
+"""DCB verification (paper Sec. 7.2, Figs. 13–15, Table 2): CDBBM runs against beam theory.
 
 Each run is an independent ``cdbbm run`` process (two at a time on a 2-core machine), so one
 failing run does not lose the others, and a run whose ``summary.json`` says ``completed``
@@ -21,7 +21,14 @@ import numpy as np
 
 from .analytic import dcb_curve, dcb_propagation_load
 
-__all__ = ["FEM_VARIANTS", "PAPER_TABLE2", "SAMPLE_OPENINGS", "VARIANTS", "run_dcb_study"]
+__all__ = [
+    "FEM_VARIANTS",
+    "PAPER_TABLE2",
+    "RATE_SWEEP",
+    "SAMPLE_OPENINGS",
+    "VARIANTS",
+    "run_dcb_study",
+]
 
 #: Openings of the paper's Table 2 [mm].
 SAMPLE_OPENINGS = (0.5, 0.75, 1.0, 1.25, 1.5)
@@ -39,14 +46,23 @@ PAPER_TABLE2: dict[str, list[float]] = {
 DEFAULTS = {"E": 1.26e5, "nu": 0.2, "h": 1.0, "B": 10.0, "a0": 9.0, "length": 30.0}
 
 
-#: The runs: the paper's σc sweep (Fig. 14, Table 2) and G_Ic sweep (Fig. 15); the
-#: defaults (σc = 70 MPa, G_Ic = 0.26 N/mm) are the shared middle run.
+#: Dynamic runs (Fig. 13): DDA time steps with inertia; loading.steps = 150 base steps for
+#: every rate (the same opening increments, Δt = 1.5 mm / (rate · 150) = 20, 10, 5 ms), each
+#: halved down to Δt/2^12 (1–5 µs) at crack jumps so that inertia resolves them.
+RATE_SWEEP = {"effects.inertia": True, "solver.max_cuts": 12}
+
+#: The runs: the paper's loading-rate sweep (Fig. 13, dynamic), σc sweep (Fig. 14,
+#: Table 2) and G_Ic sweep (Fig. 15); the quasi-static defaults (σc = 70 MPa,
+#: G_Ic = 0.26 N/mm) are the shared middle run of the last two.
 VARIANTS: dict[str, dict[str, Any]] = {
     "sigma_c=35": {"cohesive.sigma_c": 35.0},
     "sigma_c=70": {},
     "sigma_c=105": {"cohesive.sigma_c": 105.0},
     "G_Ic=0.13": {"cohesive.G_Ic": 0.13},
     "G_Ic=0.39": {"cohesive.G_Ic": 0.39},
+    "rate=5e-4": {**RATE_SWEEP, "loading.rate": 5.0e-4},
+    "rate=1e-3": {**RATE_SWEEP, "loading.rate": 1.0e-3},
+    "rate=2e-3": {**RATE_SWEEP, "loading.rate": 2.0e-3},
 }
 
 
@@ -65,7 +81,8 @@ def _run_one(name: str, overrides: dict[str, Any], root: Path) -> dict[str, Any]
     cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", "dcb", "--method", method,
            "--out", str(out), "--quiet"]
     for key, value in overrides.items():
-        cmd += ["--set", f"{key}={value}"]
+        text = str(value).lower() if isinstance(value, bool) else str(value)  # TOML booleans
+        cmd += ["--set", f"{key}={text}"]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
     return {"name": name, "out": str(out), "reused": False, "returncode": proc.returncode,
@@ -80,7 +97,7 @@ def _theory_load(delta: float, G_Ic: float) -> float:
 def run_dcb_study(
     *, quick: bool, root: Path, progress: Callable[[str], None] = print
 ) -> dict[str, Any]:
-    """Run the DCB sweeps (σc and G_Ic, the paper's Figs. 14–15) and measure them.
+    """Run the DCB sweeps (rate, σc and G_Ic: the paper's Figs. 13–15) and measure them.
 
     Args:
         quick: Same resolution as the full profile (the DCB has no cheaper variant that
@@ -136,6 +153,9 @@ def run_dcb_study(
             method=summary.get("method", "cdbbm"),
             max_energy_residual=summary.get("max_energy_residual"),
             dissipation_ratio=(summary.get("dissipation_check") or {}).get("ratio"),
+            propagation_ratio=(summary.get("dissipation_check") or {}).get(
+                "propagation_ratio"),
+            dynamics=summary.get("dynamics"),
             crack_length=summary.get("crack_length"),
             samples=samples,
             history={"delta": delta.tolist(), "load": load.tolist(),

@@ -184,6 +184,8 @@ def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
 
     figs: dict[str, Path] = {}
     groups = {
+        "fig13": ("rate", ["rate=5e-4", "rate=1e-3", "rate=2e-3", "sigma_c=70"],
+                  "DCB, dynamic (inertia), loading-rate sweep (paper Fig. 13)", ["0.26"]),
         "fig14": ("sigma_c", ["sigma_c=35", "sigma_c=70", "sigma_c=105", "fem:sigma_c=70"],
                   "DCB, G_Ic = 0.26 N/mm, σc sweep (paper Fig. 14)", ["0.26"]),
         "fig15": ("G_Ic", ["G_Ic=0.13", "sigma_c=70", "G_Ic=0.39"],
@@ -200,8 +202,9 @@ def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
             v = data["variants"].get(name, {})
             if "history" not in v:
                 continue
-            label = name if name != "sigma_c=70" else (
-                "sigma_c=70 (default)" if key == "fig14" else "G_Ic=0.26 (default)")
+            label = name if name != "sigma_c=70" else {
+                "fig13": "quasi-static", "fig14": "sigma_c=70 (default)"}.get(
+                key, "G_Ic=0.26 (default)")
             if name.startswith("fem:"):
                 ax.plot(v["history"]["delta"], v["history"]["load"], "--", lw=1.4,
                         color="tab:purple", label="FE reference (Xie-Waas), sigma_c=70")
@@ -221,13 +224,14 @@ def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
 
 
 def _dcb_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> None:
-    doc.heading("DCB, mode I (paper Sec. 7.2, Figs. 14–15, Table 2)")
+    doc.heading("DCB, mode I (paper Sec. 7.2, Figs. 13–15, Table 2)")
     doc.paragraph(
         "2L = 30 mm, h = 1 mm, B = 10 mm, a0 = 9 mm, E = 126 GPa, ν = 0.2, 2400 sub-blocks of "
         "0.25 × 0.1 mm, quasi-static displacement control to Δ = 1.5 mm in 150 steps. "
         "Beam theory: P²Δ = 2(B·E·I·G_Ic)^{3/2}/(3EI), I = B h³/12. Tolerances: 2 % at "
-        "Δ = 0.75–1.5 mm, 3 % at 0.5 mm (issue #3). The loading-rate sweep of Fig. 13 needs "
-        "dynamic crack growth, which is not implemented yet."
+        "Δ = 0.75–1.5 mm, 3 % at 0.5 mm (issue #3). The loading-rate sweep of Fig. 13 "
+        "(runs rate=…) is dynamic: DDA time steps (Eq. 8) with inertia, 150 base steps "
+        "halved at crack jumps (docs/dcb.md)."
     )
     rows = []
     for name, v in data["variants"].items():
@@ -270,7 +274,9 @@ def _dcb_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> 
         "The paper's 'Exact' column is 0.98 × beam theory in every row (see "
         "verification/analytic.py); our errors are against beam theory itself."
     )
-    for key, caption in (("fig14", "Load against opening for three cohesive strengths."),
+    for key, caption in (("fig13", "Load against opening for three loading rates "
+                                   "(dynamic runs) and the quasi-static run."),
+                         ("fig14", "Load against opening for three cohesive strengths."),
                          ("fig15", "Load against opening for three fracture energies.")):
         if key in figs:
             doc.figure(figs[key], caption)

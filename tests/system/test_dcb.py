@@ -97,3 +97,37 @@ def test_curve_moves_with_the_theory(overrides):
     for delta in np.linspace(max(1.8 * d_peak, 0.5), 1.45, 3):
         error = _load_at(result, delta) / _theory(scene, delta) - 1.0
         assert abs(error) < 0.02, (overrides, delta, error)
+
+
+def test_coarse_dynamic_dcb_resolves_crack_jumps():
+    """DDA time steps with inertia (Eq. 8) on the coarse mesh to Δ = 1 mm.
+
+    Crack jumps (local snap-backs) are resolved by cutting Δt until inertia holds them, so
+    no secant relaxation is used; the energy they release goes into kinetic energy, which
+    the dynamic ratio and the scheme then damp. The scheme (Newmark β = ½, γ = 1) only
+    dissipates, so the balance W − U − K − D − D_ratio is never negative beyond round-off
+    and the quadrature of W (0.1 % of W). The loading is slow (1 mm in 1000 ms against an
+    arm period of ~0.1 ms), so between jumps the response is the quasi-static one: the
+    same sawtooth bound on the propagation branch as the quasi-static test.
+    """
+    scene, result = _run({"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 40,
+                          "loading.max_delta": 1.0, "effects.inertia": True,
+                          "solver.max_cuts": 16})
+    s, h = result.summary, result.history
+    assert s["status"] == "completed"
+    assert "inertia" in s["terms"]
+    _check_history_is_physical(result, 9.0)
+    assert {"kinetic_energy", "damped_energy", "dt"} <= set(h[0])
+    assert s["secant_fallbacks"] == 0
+    dyn = s["dynamics"]
+    assert dyn["smallest_dt_ms"] < dyn["base_dt_ms"] / 100  # jumps were cut
+    assert dyn["max_kinetic_energy"] > 0 and dyn["damped_energy"] > 0
+    for r in h:
+        assert r["energy_residual"] >= -1e-3 * r["external_work"], r
+    assert h[-1]["time"] == pytest.approx(1000.0)
+    for delta in (0.5, 0.75, 0.95):
+        p_theory = _theory(scene, delta)
+        a = float(dcb_crack_length(p_theory, h=1.0, B=10.0, E=1.26e5, G_Ic=0.26))
+        error = _load_at(result, delta) / p_theory - 1.0
+        assert abs(error) < 0.5 / a + 0.01, (delta, error)
+    assert abs(s["dissipation_check"]["propagation_ratio"] - 1) < 0.02
