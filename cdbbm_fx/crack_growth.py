@@ -26,6 +26,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from .lowrank import SpringLowRankSolver, compute_spring_directions
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
@@ -107,7 +108,11 @@ class QuasiStaticCrackStepper:
         # Newton iterations in a row that do not halve the best residual before the step
         # is given up as a local snap-back (0 disables; each wasted iteration costs a solve)
         self.stall_limit = 3
-        self.solver: ReusedFactorSolver | None = None
+        self.solver: ReusedFactorSolver | SpringLowRankSolver | None = None
+        # serial runs solve with the LU of the last factorized operator plus a Woodbury
+        # update of the changed cohesive springs (cdbbm_fx.lowrank); MPI runs, or False
+        # here, use GMRES preconditioned by that LU
+        self.low_rank = True
 
     def run(self, on_step: Callable[[CrackStepState], None]) -> CrackStepState | None:
         """Step through :attr:`times`, calling ``on_step`` after every accepted step."""
@@ -118,8 +123,15 @@ class QuasiStaticCrackStepper:
         self._work = (sys_.create_vector(), sys_.create_vector(), sys_.create_vector(),
                       sys_.create_vector())
         A = base.duplicate(copy=True)
-        solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
-                                    lu_package=self.lu_package)
+        solver: ReusedFactorSolver | SpringLowRankSolver
+        if self.low_rank and sys_.ctx.comm.size == 1:
+            directions = compute_spring_directions(
+                coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
+            solver = SpringLowRankSolver(sys_.ctx.comm, directions, prefix=self.prefix,
+                                         lu_package=self.lu_package)
+        else:
+            solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
+                                        lu_package=self.lu_package)
         self.solver = solver
         t_done, step, last = 0.0, 0, None
         try:
@@ -178,12 +190,12 @@ class QuasiStaticCrackStepper:
         base: Any,
         reference: Any,
         A: Any,
-        solver: ReusedFactorSolver,
+        solver: ReusedFactorSolver | SpringLowRankSolver,
         b: Any,
         x: Any,
     ) -> tuple[bool, int]:
         """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a)."""
-        sys_, coh, timer = self.system, self.cohesive, self.timer
+        sys_, coh = self.system, self.cohesive
         r, dx, q, committed = self._work
         x.copy(committed)
         sys_.assemble_rhs(b, t_new)
@@ -197,10 +209,7 @@ class QuasiStaticCrackStepper:
             if stalled >= self.stall_limit:  # no equilibrium nearby: a local snap-back
                 return False, it - 1
             coh.register_iterate()
-            self._assemble_operator(A, base, reference)
-            t0 = time.perf_counter()
-            solver.solve(A, r, dx)
-            timer.add("solve", time.perf_counter() - t0)
+            self._solve_operator(A, base, reference, solver, r, dx)
             if not np.isfinite(dx.norm()):
                 return False, it
             # backtracking line search on |r|: breaks the 2-cycles of springs that sit at
@@ -217,6 +226,33 @@ class QuasiStaticCrackStepper:
             else:
                 stalled += 1
         return False, self.max_iterations
+
+    def _solve_operator(
+        self,
+        A: Any,
+        base: Any,
+        reference: Any,
+        solver: ReusedFactorSolver | SpringLowRankSolver,
+        b: Any,
+        x: Any,
+        *,
+        initial_guess: bool = False,
+    ) -> None:
+        """Solve ``A x = b`` with the current cohesive stiffness (A assembled if needed)."""
+        if isinstance(solver, SpringLowRankSolver):
+            kn, ks = self.cohesive.springs.k_normal, self.cohesive.springs.k_shear
+            if solver.needs_factorization(kn, ks):
+                self._assemble_operator(A, base, reference)
+                t0 = time.perf_counter()
+                solver.factor(A, kn, ks)
+                self.timer.add("factorize", time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            solver.solve(kn, ks, b, x)
+        else:
+            self._assemble_operator(A, base, reference)
+            t0 = time.perf_counter()
+            solver.solve(A, b, x, initial_guess=initial_guess)
+        self.timer.add("solve", time.perf_counter() - t0)
 
     def _assemble_operator(self, A: Any, base: Any, reference: Any) -> None:
         """``A = K_base + (current − reference) cohesive springs`` (same sparsity)."""
@@ -251,7 +287,7 @@ class QuasiStaticCrackStepper:
         base: Any,
         reference: Any,
         A: Any,
-        solver: ReusedFactorSolver,
+        solver: ReusedFactorSolver | SpringLowRankSolver,
         b: Any,
         x: Any,
         *,
@@ -261,10 +297,7 @@ class QuasiStaticCrackStepper:
         sys_, coh, timer = self.system, self.cohesive, self.timer
         sys_.assemble_rhs(b, t_new)
         for it in range(1, max_iterations + 1):
-            self._assemble_operator(A, base, reference)
-            t0 = time.perf_counter()
-            solver.solve(A, b, x, initial_guess=True)
-            timer.add("solve", time.perf_counter() - t0)
+            self._solve_operator(A, base, reference, solver, b, x, initial_guess=True)
             t0 = time.perf_counter()
             with x.localForm() as loc:
                 change = coh.update(np.asarray(loc.array), monotone=self.monotone)
