@@ -36,17 +36,22 @@ from __future__ import annotations
 
 import math
 import time
+from collections import OrderedDict
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
+from .lowrank import SpringLowRankSolver, compute_spring_directions
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
 
-__all__ = ["DynamicCrackState", "DynamicCrackStepper"]
+__all__ = ["DynamicCrackState", "DynamicCrackStepper", "SolverTotals"]
+
+Solver = ReusedFactorSolver | SpringLowRankSolver
 
 
 class DynamicCrackState(NamedTuple):
@@ -71,6 +76,15 @@ class DynamicCrackState(NamedTuple):
     cuts: int
     kinetic_energy: float
     damped_energy: float
+
+
+@dataclass
+class SolverTotals:
+    """Linear-solver counts summed over the solvers of a run."""
+
+    factorizations: int = 0
+    solves: int = 0
+    krylov_iterations: int = 0
 
 
 class DynamicCrackStepper:
@@ -130,7 +144,12 @@ class DynamicCrackStepper:
         self.smallest_dt = self.dt
         self.stall_limit = 3  # Newton iterations without halving the best |r|: cut
         self.easy_iterations = 4  # a step this easy lets the next one double
-        self.solver: ReusedFactorSolver | None = None
+        # serial: one LU + Woodbury solver (cdbbm_fx.lowrank) per step size, since Δt
+        # enters the operator as 2M/Δt² (full rank); the least recently used beyond
+        # cached_levels is dropped. MPI: GMRES on the last LU (ReusedFactorSolver).
+        self.low_rank = True
+        self.cached_levels = 12
+        self.solver: SolverTotals | None = SolverTotals()
 
     # -- driver -----------------------------------------------------------------------------
     def run(self, on_step: Callable[[DynamicCrackState], None]) -> DynamicCrackState | None:
@@ -145,9 +164,11 @@ class DynamicCrackStepper:
         a, v, b, x, r, dx, q, work, f = vec
         base = K.duplicate(copy=True)
         A = K.duplicate(copy=True)
-        solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
-                                    lu_package=self.lu_package)
-        self.solver = solver
+        self._levels: OrderedDict[float, Solver] = OrderedDict()
+        self._directions = None
+        if self.low_rank and sys_.ctx.comm.size == 1:
+            self._directions = compute_spring_directions(
+                coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
         self._ops = (K, M, base, A, reference)
         self._vecs = (b, x, r, dx, q, work, f)
         self._base_dt = math.nan
@@ -158,6 +179,7 @@ class DynamicCrackStepper:
             for t_target in targets:
                 while t_done < t_target * (1 - 1e-12):
                     h = min(self.dt / 2**cuts, t_target - t_done)
+                    solver = self._solver_for(h)
                     ok, its = self._attempt(a, v, t_done, h, solver,
                                             secant=cuts >= self.max_cuts)
                     self.total_iterations += its
@@ -199,9 +221,54 @@ class DynamicCrackStepper:
                     if its <= self.easy_iterations:  # grow back after a cut, while easy
                         cuts = max(0, cuts - 1)
         finally:
-            for obj in (solver, K, M, base, A, *vec):
+            self._retire(keep=0)
+            for obj in (K, M, base, A, *vec):
                 obj.destroy()
         return last
+
+    def _solver_for(self, h: float) -> Solver:
+        """The solver of step size ``h`` (serial: one per Δt level; MPI: a shared one)."""
+        key = h if self._directions is not None else 0.0
+        if key in self._levels:
+            self._levels.move_to_end(key)
+            return self._levels[key]
+        self._retire(keep=self.cached_levels - 1)
+        comm = self.system.ctx.comm
+        solver: Solver
+        if self._directions is not None:
+            solver = SpringLowRankSolver(comm, self._directions, prefix=self.prefix,
+                                         lu_package=self.lu_package)
+        else:
+            solver = ReusedFactorSolver(comm, prefix=self.prefix, lu_package=self.lu_package)
+        self._levels[key] = solver
+        return solver
+
+    def _retire(self, *, keep: int) -> None:
+        """Destroy the least recently used solvers beyond ``keep``, keeping their counts."""
+        totals = self.solver
+        assert totals is not None
+        while len(self._levels) > keep:
+            _, old = self._levels.popitem(last=False)
+            totals.factorizations += old.factorizations
+            totals.solves += old.solves
+            totals.krylov_iterations += old.krylov_iterations
+            old.destroy()
+
+    def _solve(self, solver: Solver, A: Any, base: Any, reference: Any, b: Any, x: Any,
+               *, initial_guess: bool = False) -> None:
+        """Solve with the current cohesive stiffness (A assembled only when needed)."""
+        if isinstance(solver, SpringLowRankSolver):
+            kn, ks = self.cohesive.springs.k_normal, self.cohesive.springs.k_shear
+            if solver.needs_factorization(kn, ks):
+                self._operator(A, base, reference)
+                solver.factor(A, kn, ks)
+            t0 = time.perf_counter()
+            solver.solve(kn, ks, b, x)
+        else:
+            self._operator(A, base, reference)
+            t0 = time.perf_counter()
+            solver.solve(A, b, x, initial_guess=initial_guess)
+        self.timer.add("solve", time.perf_counter() - t0)
 
     @staticmethod
     def _kinetic(M: Any, v: Any, work: Any) -> float:
@@ -223,7 +290,7 @@ class DynamicCrackStepper:
         self.timer.add("assemble:effective", time.perf_counter() - t0)
         self._base_dt = h
 
-    def _attempt(self, a: Any, v: Any, t: float, h: float, solver: ReusedFactorSolver,
+    def _attempt(self, a: Any, v: Any, t: float, h: float, solver: Solver,
                  *, secant: bool) -> tuple[bool, int]:
         """Solve the step ``t → t + h`` from the committed ``(a, v)``; the result is in x.
 
@@ -254,7 +321,7 @@ class DynamicCrackStepper:
         return ok, its + more
 
     def _newton(self, base: Any, A: Any, reference: Any, b: Any, x: Any, r: Any, dx: Any,
-                q: Any, solver: ReusedFactorSolver) -> tuple[bool, int]:
+                q: Any, solver: Solver) -> tuple[bool, int]:
         """Newton with the consistent tangent and a backtracking line search on |r|."""
         coh = self.cohesive
         b_norm = b.norm()
@@ -264,10 +331,7 @@ class DynamicCrackStepper:
             if it > 1 and r_norm <= self.residual_tolerance * b_norm:
                 return True, it - 1
             coh.register_iterate()
-            self._operator(A, base, reference)
-            t0 = time.perf_counter()
-            solver.solve(A, r, dx)
-            self.timer.add("solve", time.perf_counter() - t0)
+            self._solve(solver, A, base, reference, r, dx)
             if not np.isfinite(dx.norm()):
                 return False, it
             alpha, previous = 1.0, r_norm
@@ -288,14 +352,11 @@ class DynamicCrackStepper:
         return False, self.max_iterations
 
     def _secant(self, base: Any, A: Any, reference: Any, b: Any, x: Any,
-                solver: ReusedFactorSolver, *, max_iterations: int) -> tuple[bool, int]:
+                solver: Solver, *, max_iterations: int) -> tuple[bool, int]:
         """Monotone secant iteration on the same equation (always terminates)."""
         coh = self.cohesive
         for it in range(1, max_iterations + 1):
-            self._operator(A, base, reference)
-            t0 = time.perf_counter()
-            solver.solve(A, b, x, initial_guess=True)
-            self.timer.add("solve", time.perf_counter() - t0)
+            self._solve(solver, A, base, reference, b, x, initial_guess=True)
             t0 = time.perf_counter()
             with x.localForm() as loc:
                 change = coh.update(np.asarray(loc.array), monotone=True)
