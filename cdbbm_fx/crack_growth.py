@@ -108,6 +108,10 @@ class QuasiStaticCrackStepper:
         # Newton iterations in a row that do not halve the best residual before the step
         # is given up as a local snap-back (0 disables; each wasted iteration costs a solve)
         self.stall_limit = 3
+        # secant fallback: try Newton from the iterate once its change is below this
+        # (0 disables) and falling
+        self.polish_below = 1e-3
+        self.polished = 0
         self.solver: ReusedFactorSolver | SpringLowRankSolver | None = None
         # serial runs solve with the LU of the last factorized operator plus a Woodbury
         # update of the changed cohesive springs (cdbbm_fx.lowrank); MPI runs, or False
@@ -122,6 +126,7 @@ class QuasiStaticCrackStepper:
         b, x = sys_.create_vector(), sys_.create_vector()
         self._work = (sys_.create_vector(), sys_.create_vector(), sys_.create_vector(),
                       sys_.create_vector())
+        self._spare = sys_.create_vector()
         A = base.duplicate(copy=True)
         solver: ReusedFactorSolver | SpringLowRankSolver
         if self.low_rank and sys_.ctx.comm.size == 1:
@@ -176,7 +181,7 @@ class QuasiStaticCrackStepper:
                             f"solver.max_cuts)"
                         )
         finally:
-            for obj in (solver, base, A, b, x, *self._work):
+            for obj in (solver, base, A, b, x, *self._work, self._spare):
                 obj.destroy()
         return last
 
@@ -193,11 +198,18 @@ class QuasiStaticCrackStepper:
         solver: ReusedFactorSolver | SpringLowRankSolver,
         b: Any,
         x: Any,
+        *,
+        from_committed: bool = True,
     ) -> tuple[bool, int]:
-        """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a)."""
+        """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a).
+
+        ``x`` is the committed state (saved first), or with ``from_committed=False`` any
+        other start (the secant iterate of :meth:`_attempt_secant`).
+        """
         sys_, coh = self.system, self.cohesive
         r, dx, q, committed = self._work
-        x.copy(committed)
+        if from_committed:
+            x.copy(committed)
         sys_.assemble_rhs(b, t_new)
         b_norm = b.norm()
         r_norm = self._residual(x, base, b, r, q)
@@ -293,16 +305,40 @@ class QuasiStaticCrackStepper:
         *,
         max_iterations: int,
     ) -> tuple[bool, int]:
+        """Secant iteration; once it contracts, Newton polishes from its iterate.
 
+        The secant iteration relaxes a snap-back at constant opening; past the instability
+        it converges linearly (a factor ~0.4 per iteration, ~20 iterations to 1e-6). When
+        its change has fallen below :attr:`polish_below` and keeps falling, Newton is tried
+        from the iterate (quadratic, a few iterations); if it does not converge the secant
+        iteration goes on from where it was.
+        """
         sys_, coh, timer = self.system, self.cohesive, self.timer
         sys_.assemble_rhs(b, t_new)
+        previous, cooldown, its = np.inf, 0, 0
         for it in range(1, max_iterations + 1):
             self._solve_operator(A, base, reference, solver, b, x, initial_guess=True)
             t0 = time.perf_counter()
             with x.localForm() as loc:
                 change = coh.update(np.asarray(loc.array), monotone=self.monotone)
             timer.add("update:cohesive", time.perf_counter() - t0)
+            its += 1
             if change <= self.tolerance:
                 x.copy(self._work[3])
-                return True, it
-        return False, max_iterations
+                return True, its
+            cooldown -= 1
+            if (self.polish_below > 0 and change < self.polish_below and change < previous
+                    and cooldown <= 0 and self.method == "newton"):
+                saved = coh.snapshot()
+                x.copy(self._spare)
+                ok, more = self._attempt_newton(t_new, base, reference, A, solver, b, x,
+                                                from_committed=False)
+                its += more
+                if ok:
+                    self.polished += 1
+                    return True, its
+                coh.restore(saved)
+                self._spare.copy(x)
+                cooldown = 5
+            previous = change
+        return False, its

@@ -294,6 +294,17 @@ class CohesiveTerm(SpringTermBase):
         self._entries = None
         self._reset_flips()
 
+    def snapshot(self) -> tuple[Any, ...]:
+        """The trial history and stiffness, to come back to with :meth:`restore`."""
+        return (self.trial.copy(), self.springs, self.damage.copy())
+
+    def restore(self, snapshot: tuple[Any, ...]) -> None:
+        """Go back to a :meth:`snapshot` of this step (the committed history is untouched)."""
+        trial, springs, damage = snapshot
+        self.trial, self.springs, self.damage = trial.copy(), springs, damage.copy()
+        self._entries = None
+        self._reset_flips()
+
     def _reset_flips(self) -> None:
         self._flips = np.zeros(self.springs.size, dtype=np.int64)
         self._last_softening: npt.NDArray[np.bool_] | None = None
