@@ -29,7 +29,8 @@ def main() -> None:
     groups = {
         "setup (mesh, terms, JIT)": t_setup,
         "assembly (all terms)": sum(v for k, v in t.items() if k.startswith("assemble:")),
-        "linear solves (factorizations + GMRES)": t.get("solve", 0.0),
+        "factorizations (LU)": t.get("factorize", 0.0),
+        "solves (LU + Woodbury; GMRES under MPI)": t.get("solve", 0.0),
         "spring updates (law, residual)": t.get("update:cohesive", 0.0),
     }
     print(f"machine: {platform.processor() or platform.machine()}, python "
@@ -39,9 +40,12 @@ def main() -> None:
     for name, value in groups.items():
         print(f"  {name:<40} {value:8.2f} s")
     print(f"  nonlinear iterations {s['nonlinear_iterations']}, secant fallbacks "
-          f"{s['secant_fallbacks']}, step cuts {s['step_cuts']}")
+          f"{s['secant_fallbacks']} (Newton polishes {s.get('newton_polishes', 0)}), step cuts "
+          f"{s['step_cuts']}")
     print(f"  factorizations {s['factorizations']}, linear solves {s['linear_solves']}, "
           f"GMRES iterations {s['krylov_iterations']}")
+    other = s["wall_time_s"] - sum(groups.values())
+    print(f"  {'other (energies, history, Python)':<40} {other:8.2f} s")
     print(json.dumps({"wall_time_s": s["wall_time_s"], **groups}))
 
 

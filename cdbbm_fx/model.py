@@ -265,7 +265,10 @@ class CDBBMModel:
             from .fields import FieldWriter
 
             comm.Barrier()  # the folder exists before every rank opens the file
-            fields = FieldWriter(self.ctx, out_dir / "fields.xdmf")
+            fields = FieldWriter(
+                self.ctx, out_dir / "fields.xdmf",
+                cohesive=self.specimen.cohesive if self.specimen is not None else None,
+            )
 
         def on_step(state: Any) -> None:
             row = plan.record(state)
@@ -591,6 +594,7 @@ class _FracturePlan(_PlanBase):
             summary["nonlinear_iterations"] = self.stepper.total_iterations
             summary["step_cuts"] = self.stepper.total_cuts
             summary["secant_fallbacks"] = self.stepper.fallbacks
+            summary["newton_polishes"] = getattr(self.stepper, "polished", 0)
             if self.stepper.solver is not None:
                 summary["factorizations"] = self.stepper.solver.factorizations
                 summary["linear_solves"] = self.stepper.solver.solves

@@ -356,8 +356,9 @@ class Loading(SectionBase):
     rate: float = param(1.0e-3, "mm/ms", "displacement loading rate", low=0, low_open=True)
     max_delta: float = param(1.5, "mm", "final load-point quantity Δ", low=0, low_open=True)
     steps: int = param(
-        300, "-", "quasi-static runs: number of equal steps of the prescribed displacement",
-        low=1,
+        300, "-", "fracture runs: number of equal steps of the prescribed displacement "
+        "(with inertia: the base time steps, Δt = max_delta / (rate · steps), halved at crack "
+        "jumps)", low=1,
     )
 
 
@@ -417,7 +418,11 @@ class Solver(SectionBase):
         "secant stiffness changes by more than this fraction of its initial value",
         low=0, low_open=True, high=0.1,
     )
-    max_cuts: int = param(8, "-", "step halvings allowed per step before the run stops", low=0)
+    max_cuts: int = param(
+        8, "-", "step halvings allowed per step before the run stops (dynamic crack growth: "
+        "halvings of the base step; at the last one the secant fallback may relax a jump)",
+        low=0,
+    )
 
 
 @dataclass(frozen=True)
@@ -426,7 +431,8 @@ class Output(SectionBase):
 
     section: ClassVar[str] = "output"
     fields: bool = param(
-        False, "-", "write sub-block unknowns, stresses and displacements to fields.xdmf"
+        False, "-", "write sub-block unknowns, stresses, displacements (and the cohesive "
+        "damage per sub-block) to fields.xdmf"
     )
     every: int = param(1, "-", "write a history row every N accepted steps", low=1)
     deflection_points: int = param(

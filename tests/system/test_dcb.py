@@ -72,8 +72,30 @@ def test_default_dcb_acceptance():
         err = _load_at(result, delta) / _theory(scene, delta) - 1
         assert abs(err) < 0.02, (delta, err)
     assert s["max_energy_residual"] < 0.01
-    assert abs(s["dissipation_check"]["ratio"] - 1) < 0.03
-    assert abs(s["dissipation_check"]["rate_ratio"] - 1) < 0.02
+    dc = s["dissipation_check"]
+    # total dissipation over G_Ic·B·(failed-tip advance): the process zone ahead of the
+    # tip (≈ G_Ic·B·0.27 mm) is in D but not in the advance, +2.5 % at this 11 mm advance
+    assert abs(dc["ratio"] - 1) < 0.03
+    assert 0 < dc["ratio"] - 1 < 1.2 * dc["process_zone_energy"] / dc["G_Ic_B_advance"]
+    assert abs(dc["rate_ratio"] - 1) < 0.02
+    assert abs(dc["propagation_ratio"] - 1) < 0.02
+    assert dc["propagation_advance"] > 8.0
+
+
+@pytest.mark.slow
+def test_dissipation_per_crack_advance_at_a_long_advance():
+    """Run on to Δ = 2.2 mm (crack 24.5 mm, 15.5 mm of advance, same opening increments):
+    the process-zone offset shrinks as 1/advance and the total dissipation is within 2 % of
+    G_Ic·B·(crack length − a0), the acceptance of issue #3 with the failed-spring tip."""
+    _, result = _run({"loading.max_delta": 2.2, "loading.steps": 220})
+    s = result.summary
+    assert s["status"] == "completed"
+    _check_history_is_physical(result, 9.0)
+    dc = s["dissipation_check"]
+    assert dc["crack_advance"] > 14.0
+    assert abs(dc["ratio"] - 1) < 0.02, dc
+    assert abs(dc["propagation_ratio"] - 1) < 0.02, dc
+    assert s["max_energy_residual"] < 0.01
 
 
 @pytest.mark.slow
