@@ -23,7 +23,9 @@ def main() -> None:
     t0 = time.perf_counter()
     model = CDBBMModel(scene)
     t_setup = time.perf_counter() - t0
+    cpu0 = time.process_time()
     result = model.run(None)
+    cpu = time.process_time() - cpu0
     s = result.summary
     t = s["timings_s"]
     groups = {
@@ -36,7 +38,8 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, python "
           f"{platform.python_version()}")
     print(f"DCB: {s['sub_blocks']} sub-blocks, {s['steps']} steps, status {s['status']}")
-    print(f"wall time {s['wall_time_s']:.2f} s (goal of issue #3: < 10 s on 2 cores)")
+    print(f"wall time {s['wall_time_s']:.2f} s (goal of issue #3: < 10 s on 2 cores); CPU time "
+          f"of the run {cpu:.2f} s (the wall time exceeds it when other jobs share the cores)")
     for name, value in groups.items():
         print(f"  {name:<40} {value:8.2f} s")
     print(f"  nonlinear iterations {s['nonlinear_iterations']}, secant fallbacks "
@@ -46,7 +49,7 @@ def main() -> None:
           f"GMRES iterations {s['krylov_iterations']}")
     other = s["wall_time_s"] - sum(groups.values())
     print(f"  {'other (energies, history, Python)':<40} {other:8.2f} s")
-    print(json.dumps({"wall_time_s": s["wall_time_s"], **groups}))
+    print(json.dumps({"wall_time_s": s["wall_time_s"], "cpu_time_s": cpu, **groups}))
 
 
 if __name__ == "__main__":
