@@ -185,7 +185,7 @@ def _plot_dcb(data: dict[str, Any], root: Path) -> dict[str, Path]:
     figs: dict[str, Path] = {}
     groups = {
         "fig13": ("rate", ["rate=5e-4", "rate=1e-3", "rate=2e-3", "sigma_c=70"],
-                  "DCB, dynamic (inertia), loading-rate sweep (paper Fig. 13)", ["0.26"]),
+                  "DCB with inertia, rate sweep (Fig. 13)", ["0.26"]),
         "fig14": ("sigma_c", ["sigma_c=35", "sigma_c=70", "sigma_c=105", "fem:sigma_c=70"],
                   "DCB, G_Ic = 0.26 N/mm, σc sweep (paper Fig. 14)", ["0.26"]),
         "fig15": ("G_Ic", ["G_Ic=0.13", "sigma_c=70", "G_Ic=0.39"],
