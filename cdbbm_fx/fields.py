@@ -79,7 +79,7 @@ class FieldWriter:
         local = np.zeros(self._d.x.array.size)
         for side in (0, 1):
             np.maximum.at(local, self._d_blocks[cells[:, side]], coh.damage)
-        vec = self._d_vec
+        vec: Any = self._d_vec  # (the petsc4py stubs type the modes as int)
         with vec.localForm() as loc:
             loc.array[:] = local
         vec.ghostUpdate(addv=PETSc.InsertMode.MAX_VALUES, mode=PETSc.ScatterMode.REVERSE)

@@ -154,8 +154,9 @@ class SpringLowRankSolver:
     def _lu_solve(self, values: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         self._rhs.array[:] = values
         self.ksp.solve(self._rhs, self._sol)
-        if self.ksp.getConvergedReason() < 0:
-            raise RuntimeError(f"LU solve failed: reason {self.ksp.getConvergedReason()}")
+        reason: Any = self.ksp.getConvergedReason()
+        if reason < 0:
+            raise RuntimeError(f"LU solve failed: KSP converged reason {reason}")
         return np.array(self._sol.array, copy=True)
 
     def _add_springs(self, springs: npt.NDArray[np.int64]) -> None:

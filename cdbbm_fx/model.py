@@ -457,7 +457,7 @@ class _BeamPlan(_PlanBase):
 class _FracturePlan(_PlanBase):
     """Fracture specimens: displacement-controlled quasi-static crack growth."""
 
-    columns = FRACTURE_COLUMNS
+    columns: tuple[str, ...] = FRACTURE_COLUMNS
 
     def __init__(self, model: CDBBMModel) -> None:
         super().__init__(model)
@@ -478,7 +478,7 @@ class _FracturePlan(_PlanBase):
             raise SceneError(f"case {m.scene.case}: effects.cohesive = false is not supported "
                              "by the fracture solver yet")
         self.stepper = QuasiStaticCrackStepper(
-            m.system, spec.cohesive, times=self.times, max_iterations=s.max_iterations,
+            m.system, spec.cohesive, times=list(self.times), max_iterations=s.max_iterations,
             tolerance=s.tolerance, max_cuts=s.max_cuts, method=s.nonlinear,
             prefix=s.petsc_prefix,
             lu_package=s.lu_package, timer=m.timer,
@@ -609,7 +609,7 @@ class _DynamicFracturePlan(_FracturePlan):
     fixed step and is not used here); steps are halved at crack jumps (``solver.max_cuts``).
     """
 
-    columns = DYNAMIC_FRACTURE_COLUMNS
+    columns: tuple[str, ...] = DYNAMIC_FRACTURE_COLUMNS
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         m, s = self.model, self.model.scene.solver

@@ -162,13 +162,14 @@ def run_dcb_study(
                      "crack_length": [float(r["crack_length"]) for r in rows]},
         )
         out["variants"][name] = entry
-    d = DEFAULTS
+    g = DEFAULTS
     out["theory"] = {}
     for G_Ic in (0.13, 0.26, 0.39):
-        dt, pt = dcb_curve(length=d["length"], a0=d["a0"], h=d["h"], B=d["B"], E=d["E"],
-                           nu=d["nu"], G_Ic=G_Ic, max_delta=1.5)
-        dr, pr = dcb_curve(length=d["length"], a0=d["a0"], h=d["h"], B=d["B"], E=d["E"],
-                           nu=d["nu"], G_Ic=G_Ic, max_delta=1.5, root_rotation=True)
+        curve = dcb_curve(length=g["length"], a0=g["a0"], h=g["h"], B=g["B"], E=g["E"],
+                          nu=g["nu"], G_Ic=G_Ic, max_delta=1.5)
+        rotated = dcb_curve(length=g["length"], a0=g["a0"], h=g["h"], B=g["B"], E=g["E"],
+                            nu=g["nu"], G_Ic=G_Ic, max_delta=1.5, root_rotation=True)
+        (dt, pt), (dr, pr) = curve[:2], rotated[:2]
         out["theory"][f"{G_Ic:g}"] = {"delta": dt.tolist(), "load": pt.tolist(),
                                       "delta_root_rotation": dr.tolist(),
                                       "load_root_rotation": pr.tolist()}
