@@ -129,7 +129,9 @@ class QuasiStaticCrackStepper:
         self._spare = sys_.create_vector()
         A = base.duplicate(copy=True)
         solver: ReusedFactorSolver | SpringLowRankSolver
-        if self.low_rank and sys_.ctx.comm.size == 1:
+        # the Woodbury path knows only the cohesive springs' changes: any other term that
+        # changes the operator during a step (contact) needs the generic GMRES path
+        if self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact:
             directions = compute_spring_directions(
                 coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
             solver = SpringLowRankSolver(sys_.ctx.comm, directions, prefix=self.prefix,
