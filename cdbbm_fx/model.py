@@ -670,6 +670,7 @@ class _FracturePlan(_PlanBase):
                     "penalty_increases": contact.penalty_increases,
                     "final_k_normal": contact.law.k_normal,
                     "friction_dissipation": contact.friction_dissipation(),
+                    **contact.chatter_report(),
                 }
             summary["newton_polishes"] = getattr(self.stepper, "polished", 0)
             if self.stepper.solver is not None:
@@ -812,4 +813,5 @@ class _BlocksPlan(_PlanBase):
                 "final_k_normal": contact.law.k_normal,
                 "friction_dissipation": contact.friction_dissipation(),
                 "final_states": contact.counts(),
+                **contact.chatter_report(),
             }

@@ -15,8 +15,9 @@ After each solve with frozen states the states are checked (the open–close ite
 * locked with |F_s| > μN + c·ℓ: → sliding, in the direction of the trial shear;
 * sliding (μ > 0) whose slip this step runs against its assumed direction: → locked.
 
-The iteration has converged when no state changes (and the friction forces of sliding
-contacts, which use the normal force of the previous iterate, have settled).
+The iteration has converged when no state (and no assumed slip direction) changes. The
+friction force of a sliding contact, μN = −μ k_n g, is linear in the unknowns and enters
+the matrix (non-symmetric), so it does not lag the normal force.
 """
 
 from __future__ import annotations

@@ -151,6 +151,9 @@ class ContactTerm(TermBase):
         self.detections = 0
         self.pattern_rebuilds = 0
         self.penalty_increases = 0
+        self.flip_limit = 4  # state changes of one contact within a step before it is frozen
+        self.max_frozen_tension = 0.0
+        self.frozen_contacts = 0
 
     # -- sparsity ------------------------------------------------------------------------
     def _facet_neighbour_keys(self) -> npt.NDArray[np.int64]:
@@ -266,6 +269,8 @@ class ContactTerm(TermBase):
             self.needs_new_pattern = True
             self.pattern_rebuilds += 1
         self._entries: Any = None
+        self._flips = np.zeros(n, np.int64)
+        self.frozen = np.zeros(n, bool)
         assert self.states.size == n
 
     def _relative(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -308,19 +313,54 @@ class ContactTerm(TermBase):
         add_coo_to_petsc(A, rows, cols, np.zeros(rows.size), self.ctx.num_local_dofs)
 
     def add_contact_matrix(self, A: Any) -> None:
-        """Add the springs of the closed contacts (current states) to ``A``."""
+        """Add the springs of the closed contacts (current states) to ``A``.
+
+        Sliding contacts with friction add the (non-symmetric) derivative of their friction
+        force μ·k_n·g·s (s the slip sign's opposite) with respect to the gap, so friction
+        is implicit in the normal force instead of lagging it by an iteration.
+        """
         if self.pairs is None or self.pairs.size == 0:
             return
         if self._entries is None:
-            self._entries = create_spring_matrix_entries(
+            rows, cols, values = create_spring_matrix_entries(
                 self._springs(), self.ctx.topology.centroids, self.ctx.cell_blocks
             )
+            friction = self._friction_entries()
+            if friction is not None:
+                rows, cols, values = (np.concatenate([u, v]) for u, v in
+                                      zip((rows, cols, values), friction, strict=True))
+            self._entries = (rows, cols, values)
         add_coo_to_petsc(A, *self._entries, self.ctx.num_local_dofs)
 
-    def _friction(self) -> npt.NDArray[np.float64]:
-        """Friction force on the slave vertex along t [N] (sliding contacts)."""
+    def _friction_coefficient(self) -> npt.NDArray[np.float64]:
+        """Coefficient c [N/mm] of the friction force c·g on the slave along t (sliding)."""
         sliding = self.states == SLIDING
-        return np.where(sliding, -self.law.friction * self.normal_force * self.slip_sign, 0.0)
+        # F_t = −μ N s with N = −k_n g: F_t = μ k_n s g (s: the assumed slip direction)
+        return np.where(sliding, self.law.friction * self.law.k_normal * self.slip_sign, 0.0)
+
+    def _friction(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Friction force on the slave vertex along t [N] at sub-block unknowns ``cu``."""
+        return self._friction_coefficient() * self._gap(cu)  # linear in a, as the matrix
+
+    def _friction_entries(self) -> tuple[Any, Any, Any] | None:
+        """COO entries of ∂(−Gᵀt F_t)/∂a = −c (Gᵀt)(Gᵀn)ᵀ of the sliding contacts."""
+        c = self._friction_coefficient()
+        sel = np.flatnonzero(c != 0.0)
+        if sel.size == 0:
+            return None
+        p = self.pairs
+        assert p is not None
+        G = np.concatenate([self._Ti[sel], -self._Tj[sel]], axis=2)  # (m, 2, 12)
+        gt = np.einsum("mij,mi->mj", G, self._tangent[sel])
+        gn = np.einsum("mij,mi->mj", G, p.normal[sel])
+        Ke = -c[sel, None, None] * gt[:, :, None] * gn[:, None, :]
+        cb = self.ctx.cell_blocks
+        local = np.arange(6)
+        dofs = np.concatenate([cb[p.slave_cell[sel]][:, None] * 6 + local,
+                               cb[p.master_cell[sel]][:, None] * 6 + local], axis=1)
+        rows = np.broadcast_to(dofs[:, :, None], Ke.shape).ravel().astype(np.int32)
+        cols = np.broadcast_to(dofs[:, None, :], Ke.shape).ravel().astype(np.int32)
+        return rows, cols, Ke.ravel()
 
     def internal_force(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """``K_c a − f_c`` [N] on the local DOFs for the frozen states."""
@@ -333,7 +373,7 @@ class ContactTerm(TermBase):
         locked = self.states == LOCKED
         fn = np.where(closed, self.law.k_normal * self._gap(cu), 0.0)  # on the slave, along n
         fs = np.where(locked, self.law.k_shear * (self._xi(cu) - self._anchor), 0.0)
-        fs = fs - self._friction()  # friction is an applied force: moves to −f_c
+        fs = fs - self._friction(cu)  # friction acts on the slave: −F_t in K a − f
         F = fn[:, None] * n + fs[:, None] * t
         cb = self.ctx.cell_blocks
         add_cell_vectors(f, cb, self.pairs.slave_cell, np.einsum("nij,ni->nj", self._Ti, F))
@@ -344,9 +384,12 @@ class ContactTerm(TermBase):
     def check(self, unknowns: npt.NDArray[np.float64]) -> int:
         """Apply the open–close decision at ``unknowns``; return the number of changes.
 
-        A change of a sliding contact's friction force by more than 1e-6 of the largest
-        friction force counts as a change too (friction lags the normal force by one
-        iterate).
+        A sliding contact whose assumed slip direction changed counts as a change too.
+
+        Chattering guard: a contact whose state has changed :attr:`flip_limit` times in
+        this step is frozen closed and sliding (no penetration; friction, when any, at the
+        Coulomb limit), as DDA treats faces that keep opening and closing at a crack tip.
+        The largest tension such a contact carries is reported (``max_frozen_tension``).
         """
         self.open_close_iterations += 1
         if self.pairs is None or self.pairs.size == 0:
@@ -362,14 +405,21 @@ class ContactTerm(TermBase):
         self._anchor[relock] = xi[relock]
         newly_locked = (result.states == LOCKED) & (self.states == OPEN)
         self._anchor[newly_locked] = self.xi_start[newly_locked]
-        old_friction = self._friction()
+        new_states = result.states.copy()
+        flipped = new_states != self.states
+        self._flips += flipped
+        frozen = self._flips >= self.flip_limit
+        new_states[frozen] = SLIDING
+        self.frozen |= frozen
+        sign_changed = int(np.count_nonzero((result.slip_sign != self.slip_sign) & ~frozen))
+        changed = int(np.count_nonzero(new_states != self.states))
+        tension = np.where(frozen & (gap > 0), self.law.k_normal * gap, 0.0)
+        self.max_frozen_tension = max(self.max_frozen_tension, float(tension.max(initial=0.0)))
+        result = result._replace(states=new_states, changed=changed)
         self.states, self.slip_sign = result.states, result.slip_sign
         self.normal_force = np.maximum(-self.law.k_normal * gap, 0.0) * (self.states != OPEN)
-        new_friction = self._friction()
-        scale = max(float(np.abs(new_friction).max(initial=0.0)), 1e-300)
-        settled = np.abs(new_friction - old_friction) <= 1e-6 * scale
-        changes = result.changed + int(np.count_nonzero(~settled & (self.states == SLIDING)))
-        if result.changed:
+        changes = result.changed + sign_changed
+        if changes:
             self._entries = None
         return int(self.ctx.comm.allreduce(changes))
 
@@ -408,10 +458,11 @@ class ContactTerm(TermBase):
         self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
         if self.pairs is None or self.pairs.size == 0:
             return
+        self.frozen_contacts += int(np.count_nonzero(self.frozen))
         cu = self.ctx.cell_unknowns(unknowns)
         xi = self._xi(cu)
         slip = xi - self.xi_start
-        self._friction_work += float(np.sum(np.abs(self._friction() * slip)))
+        self._friction_work += float(np.sum(np.abs(self._friction(cu) * slip)))
         shear = np.where(self.states == LOCKED, -self.law.k_shear * (xi - self._anchor), 0.0)
         loc = self.pairs.location
         self._loc_state[:] = OPEN  # locations without a contact this step are open
@@ -427,6 +478,8 @@ class ContactTerm(TermBase):
         self.slip_sign = self._committed_sign.copy()
         self._anchor = self._committed_anchor.copy()
         self.normal_force = self._committed_normal.copy()
+        self._flips[:] = 0
+        self.frozen[:] = False
         self._entries = None
 
     # -- measures ------------------------------------------------------------------------
@@ -441,6 +494,18 @@ class ContactTerm(TermBase):
         e = 0.5 * self.law.k_normal * np.sum(g[closed] ** 2)
         e += 0.5 * self.law.k_shear * np.sum((xi - self._anchor)[locked] ** 2)
         return float(e)
+
+    def chatter_report(self) -> dict[str, float]:
+        """Chattering guard: frozen contacts (summed over steps), largest tension [N].
+
+        Collective.
+        """
+        from mpi4py import MPI
+
+        comm = self.ctx.comm
+        return {"frozen_contacts": int(comm.allreduce(self.frozen_contacts)),
+                "max_frozen_tension": float(comm.allreduce(self.max_frozen_tension,
+                                                           op=MPI.MAX))}
 
     def friction_dissipation(self) -> float:
         """Work dissipated by friction so far [N·mm] (collective)."""
