@@ -48,6 +48,7 @@ from .lowrank import SpringLowRankSolver, compute_spring_directions
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
+from .terms.contact import MAX_PENALTY_INCREASES, ContactTerm, penalty_factor
 
 __all__ = ["DynamicCrackState", "DynamicCrackStepper", "SolverTotals"]
 
@@ -66,6 +67,7 @@ class DynamicCrackState(NamedTuple):
         cuts: Step halvings below the base step of this step.
         kinetic_energy: ½ vᵀ M v after the dynamic ratio [N·mm].
         damped_energy: Energy removed by the dynamic ratio so far [N·mm].
+        open_close: Open–close rounds of this step (0 without contact).
     """
 
     step: int
@@ -76,6 +78,7 @@ class DynamicCrackState(NamedTuple):
     cuts: int
     kinetic_energy: float
     damped_energy: float
+    open_close: int = 0
 
 
 @dataclass
@@ -103,6 +106,9 @@ class DynamicCrackStepper:
         prefix: PETSc options prefix.
         lu_package: Direct solver package.
         timer: Where phase times go.
+        contact: The contact term, or None: with contact, every step runs the open–close
+            iteration of :mod:`cdbbm_fx.crack_growth` around its Newton iteration.
+        max_open_close: Open–close rounds per attempt before the step is cut.
     """
 
     def __init__(
@@ -120,6 +126,8 @@ class DynamicCrackStepper:
         prefix: str,
         lu_package: str,
         timer: TermTimer,
+        contact: ContactTerm | None = None,
+        max_open_close: int = 20,
     ) -> None:
         if not system.has_mass:
             raise ValueError("dynamic crack growth needs the inertia term (effects.inertia)")
@@ -127,6 +135,9 @@ class DynamicCrackStepper:
             raise ValueError(f"need t_end > 0 and num_steps ≥ 1, got {t_end}, {num_steps}")
         self.system = system
         self.cohesive = cohesive
+        self.contact = contact
+        self.max_open_close = max_open_close
+        self.penetration_exceeded = 0
         self.t_end = t_end
         self.num_steps = num_steps
         self.dt = t_end / num_steps
@@ -180,11 +191,15 @@ class DynamicCrackStepper:
                 while t_done < t_target * (1 - 1e-12):
                     h = min(self.dt / 2**cuts, t_target - t_done)
                     solver = self._solver_for(h)
-                    ok, its = self._attempt(a, v, t_done, h, solver,
-                                            secant=cuts >= self.max_cuts)
+                    if self.contact is not None:
+                        self._begin_contact_step(a)
+                    ok, its, rounds = self._attempt_with_contact(
+                        a, v, t_done, h, solver, secant=cuts >= self.max_cuts)
                     self.total_iterations += its
                     if not ok:
                         coh.reset_trial()
+                        if self.contact is not None:
+                            self.contact.reset_trial()
                         if cuts >= self.max_cuts:
                             from .crack_growth import StepFailure
 
@@ -200,6 +215,9 @@ class DynamicCrackStepper:
                         self.total_cuts += more
                         continue
                     coh.commit()
+                    if self.contact is not None:
+                        with x.localForm() as loc:
+                            self.contact.commit(np.asarray(loc.array))
                     self.smallest_dt = min(self.smallest_dt, h)
                     # v_{n+1} = 2Δa/Δt − v_n (Eq. 7), then the dynamic ratio
                     x.copy(dx)
@@ -216,7 +234,7 @@ class DynamicCrackStepper:
                     with a.localForm() as loc:
                         unknowns = np.array(loc.array, copy=True)
                     last = DynamicCrackState(step, t_done, h, unknowns, its, cuts,
-                                             self.ratio**2 * raw, damped)
+                                             self.ratio**2 * raw, damped, rounds)
                     on_step(last)
                     if its <= self.easy_iterations:  # grow back after a cut, while easy
                         cuts = max(0, cuts - 1)
@@ -290,8 +308,56 @@ class DynamicCrackStepper:
         self.timer.add("assemble:effective", time.perf_counter() - t0)
         self._base_dt = h
 
+    def _begin_contact_step(self, a: Any) -> None:
+        """Detect the contacts of the committed state ``a``."""
+        contact = self.contact
+        assert contact is not None
+        t0 = time.perf_counter()
+        with a.localForm() as loc:
+            contact.begin_step(np.asarray(loc.array))
+        if contact.needs_new_pattern:
+            raise RuntimeError(
+                "dynamic crack growth: a contact joined sub-blocks outside the reserved "
+                "matrix pattern (a vertex slid past its neighbour's edge); rebuilding the "
+                "pattern is implemented for the quasi-static solver only"
+            )
+        self.timer.add("contact:detect", time.perf_counter() - t0)
+
+    def _attempt_with_contact(self, a: Any, v: Any, t: float, h: float, solver: Solver,
+                              *, secant: bool) -> tuple[bool, int, int]:
+        """:meth:`_attempt` inside the open–close iteration (as the quasi-static solver).
+
+        Returns (converged, iterations, open–close rounds).
+        """
+        contact = self.contact
+        ok, its = self._attempt(a, v, t, h, solver, secant=secant)
+        if contact is None or not ok:
+            return ok, its, 0
+        x = self._vecs[1]
+        rounds, stiffenings = 0, 0
+        while True:
+            rounds += 1
+            with x.localForm() as loc:
+                changes = contact.check(np.asarray(loc.array))
+            if changes == 0:
+                with x.localForm() as loc:
+                    penetration = contact.penetration(np.asarray(loc.array))
+                if penetration <= contact.penetration_tolerance:
+                    return True, its, rounds
+                if stiffenings >= MAX_PENALTY_INCREASES:
+                    self.penetration_exceeded += 1
+                    return True, its, rounds
+                stiffenings += 1
+                contact.stiffen(penalty_factor(penetration, contact.penetration_tolerance))
+            if rounds >= self.max_open_close:
+                return False, its, rounds
+            ok, more = self._attempt(a, v, t, h, solver, secant=secant, restart=False)
+            its += more
+            if not ok:
+                return False, its, rounds
+
     def _attempt(self, a: Any, v: Any, t: float, h: float, solver: Solver,
-                 *, secant: bool) -> tuple[bool, int]:
+                 *, secant: bool, restart: bool = True) -> tuple[bool, int]:
         """Solve the step ``t → t + h`` from the committed ``(a, v)``; the result is in x.
 
         Newton first; the secant fallback (which relaxes a snap-back at constant load,
@@ -308,16 +374,29 @@ class DynamicCrackStepper:
         b.scale(2.0 / h**2)
         b.axpy(1.0, f)
         # start from the committed state: extrapolating the velocity of a step that relaxed
-        # a snap-back pushes Newton into a branch with more damage
-        a.copy(x)
+        # a snap-back pushes Newton into a branch with more damage (``restart=False``: from
+        # the last iterate, after an open–close change)
+        if restart:
+            a.copy(x)
         ok, its = self._newton(base, A, reference, b, x, r, dx, q, solver)
         if ok or not secant:
             return ok, its
         self.fallbacks += 1
         self.cohesive.reset_trial()
         a.copy(x)
-        ok, more = self._secant(base, A, reference, b, x, solver,
-                                max_iterations=10 * self.max_iterations)
+        if self.contact is not None:  # the secant solves A x = b + f_c
+            from petsc4py import PETSc
+
+            with f.localForm() as loc:
+                loc.array[:] = -self.contact.internal_force(
+                    np.zeros(self.system.ctx.num_local_dofs))
+            f.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            f.axpy(1.0, b)
+            ok, more = self._secant(base, A, reference, f, x, solver,
+                                    max_iterations=10 * self.max_iterations)
+        else:
+            ok, more = self._secant(base, A, reference, b, x, solver,
+                                    max_iterations=10 * self.max_iterations)
         return ok, its + more
 
     def _newton(self, base: Any, A: Any, reference: Any, b: Any, x: Any, r: Any, dx: Any,
@@ -372,6 +451,8 @@ class DynamicCrackStepper:
         t0 = time.perf_counter()
         base.copy(A, structure=PETSc.Mat.Structure.SAME_NONZERO_PATTERN)
         self.cohesive.add_matrix_change(A, reference)
+        if self.contact is not None:
+            self.contact.add_contact_matrix(A)
         A.assemble()
         self.timer.add("assemble:cohesive", time.perf_counter() - t0)
 
@@ -383,6 +464,8 @@ class DynamicCrackStepper:
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         with x.localForm() as loc:
             q_local = self.cohesive.linearize(np.asarray(loc.array))
+            if self.contact is not None:
+                q_local = q_local + self.contact.internal_force(np.asarray(loc.array))
         with q.localForm() as loc:
             loc.array[:] = q_local
         q.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)

@@ -511,7 +511,7 @@ class _FracturePlan(_PlanBase):
         self.num_steps = len(self.times)
         spec = model.specimen
         assert spec is not None
-        self.columns = FRACTURE_COLUMNS + tuple(spec.extra)
+        self.columns = type(self).columns + tuple(spec.extra)
         if spec.contact is not None:
             self.columns += CONTACT_COLUMNS
         self.work = 0.0
@@ -696,14 +696,12 @@ class _DynamicFracturePlan(_FracturePlan):
         if spec.cohesive is None:
             raise SceneError(f"case {m.scene.case}: effects.cohesive = false is not supported "
                              "by the fracture solver yet")
-        if spec.contact is not None:
-            raise SceneError(f"case {m.scene.case}: dynamic crack growth (effects.inertia) "
-                             "with contact is not available yet; run it quasi-static")
         self.stepper = DynamicCrackStepper(
             m.system, spec.cohesive, t_end=float(self.times[-1]), num_steps=len(self.times),
             dynamic_ratio=s.dynamic_ratio, max_iterations=s.max_iterations,
             tolerance=s.tolerance, max_cuts=s.max_cuts, prefix=s.petsc_prefix,
             lu_package=s.lu_package, timer=m.timer,
+            contact=spec.contact, max_open_close=m.scene.contact.max_open_close,
         )
         self.stepper.run(on_step)
 

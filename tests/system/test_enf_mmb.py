@@ -140,3 +140,17 @@ def test_dcb_builds_no_contact_and_enf_no_inertia():
     names = [t.name for t in enf.terms]
     assert "contact" in names and "inertia" not in names
     assert not enf.system.has_mass
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_dynamic_enf_passes_the_crack_jump_with_contact():
+    model, result = _run("enf", {**COARSE, "effects.inertia": True, "material.density": 1.6e-3})
+    assert result.summary["status"] == "completed"
+    hist = result.history
+    assert hist[-1]["crack_length"] > model.scene.geometry.a0 + 3.0
+    assert all(math.isfinite(r["kinetic_energy"]) for r in hist)
+    contact = result.summary["contact"]
+    assert contact["max_penetration"] <= contact["penetration_tolerance"]
+    assert "inertia" in result.summary["terms"] and "contact" in result.summary["terms"]
+    _, peak = _enf_reference(model.scene)
+    assert max(r["load"] for r in hist) == pytest.approx(peak, rel=0.10)
