@@ -154,3 +154,17 @@ def test_dynamic_enf_passes_the_crack_jump_with_contact():
     assert "inertia" in result.summary["terms"] and "contact" in result.summary["terms"]
     _, peak = _enf_reference(model.scene)
     assert max(r["load"] for r in hist) == pytest.approx(peak, rel=0.10)
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_enf_with_friction_completes_and_reports_frozen_contacts():
+    # faces at g ≈ 0 behind a moving tip flip open/locked; the guard freezes them
+    _, result = _run("enf", {**COARSE, "contact.friction_angle": 30.0})
+    s = result.summary
+    assert s["status"] == "completed"
+    contact = s["contact"]
+    assert contact["friction_dissipation"] > 0.0
+    assert {"frozen_contacts", "max_frozen_tension"} <= set(contact)
+    assert contact["max_penetration"] <= contact["penetration_tolerance"]
+    # friction on the pressed faces raises the load above the frictionless run
+    assert s["peak_load"] > _run("enf", COARSE)[1].summary["peak_load"]
