@@ -187,7 +187,9 @@ CASES: dict[str, CaseDefinition] = {
             "mesh.dx": 0.3,
             "mesh.dy": 0.1,
             "cohesive.sigma_c": 70.0,
-            "cohesive.tau_c": 180.0,
+            # Table 1 (ENF: 200/220/240 MPa) and Fig. 18 use 220 MPa; the text of Sec. 7.3
+            # sweeps 150/180/210 MPa. Table 1's middle value is the default.
+            "cohesive.tau_c": 220.0,
             "cohesive.G_Ic": 0.26,
             "cohesive.G_IIc": 1.002,
             "effects.cohesive": True,
@@ -218,7 +220,8 @@ CASES: dict[str, CaseDefinition] = {
             "effects.cohesive": True,
             "effects.contact": True,
             "loading.rate": 1.0e-3,
-            "loading.max_delta": 1.0,
+            # the analytical path reaches a mouth opening of 3 mm at a ≈ 17 mm (> L)
+            "loading.max_delta": 3.0,
         },
         available=_NEEDS_CONTACT,
     ),

@@ -65,7 +65,9 @@ import numpy.typing as npt
 from scipy import optimize
 
 __all__ = [
+    "ENF_CHI_FACTOR",
     "ENF_STABILITY_RATIO",
+    "SHEAR_COEFFICIENT",
     "dcb_compliance",
     "dcb_crack_length",
     "dcb_curve",
@@ -75,6 +77,10 @@ __all__ = [
     "dcb_propagation_load",
     "displacement_controlled_path",
     "enf_compliance",
+    "enf_corrected_compliance",
+    "enf_corrected_initiation_load",
+    "enf_corrected_propagation",
+    "enf_crack_correction",
     "enf_critical_load",
     "enf_curve",
     "enf_displacement_control_curve",
@@ -84,6 +90,7 @@ __all__ = [
     "enf_propagation",
     "mixed_mode_criterion",
     "mmb_closure_length",
+    "mmb_corrected_curve",
     "mmb_critical_load",
     "mmb_curve",
     "mmb_energy_release_rates",
@@ -1090,6 +1097,123 @@ def _enf_path(
 
 
 # --------------------------------------------------------------------------------------
+# ENF with root rotation and shear (beside the beam-theory curves, not instead of them)
+# --------------------------------------------------------------------------------------
+#: Wang & Williams (1992): the ENF crack length is corrected to ``a + 0.42χh``.
+ENF_CHI_FACTOR: float = 0.42
+#: Timoshenko shear coefficient of a rectangular section.
+SHEAR_COEFFICIENT: float = 5.0 / 6.0
+
+
+def enf_crack_correction(*, h: float, E: float, nu: float) -> float:
+    """Wang–Williams crack-length correction of the ENF, ``0.42χh`` [mm].
+
+    The arms are not clamped at the crack tip: the tip region rotates and shears, which
+    acts like a longer crack. Williams' ``χ`` (:func:`williams_chi`) sets the DCB
+    correction ``χh``; for the sliding arms of the ENF Wang & Williams (1992) give
+    ``0.42χh`` (0.275 mm for ν = 0.25, h = 1 mm).
+
+    Args:
+        h: Arm thickness [mm].
+        E: Young's modulus [MPa].
+        nu: Poisson's ratio.
+
+    Returns:
+        The correction [mm].
+    """
+    return ENF_CHI_FACTOR * williams_chi(E, nu) * _positive("h", h)
+
+
+def _shear_compliance(L: float, h: float, B: float, E: float, nu: float) -> float:
+    """Mid-span deflection per unit central load from Timoshenko shear, ``L/(4κGhB)``.
+
+    The shear force is ``P/2`` over the span; the intact section ``2hB`` and the two
+    sliding arms (``hB`` each, carrying half each) store the same shear energy per length,
+    ``(P/2)²/(2κG·2hB)``, so the term does not depend on the crack length.
+    """
+    shear = E / (2.0 * (1.0 + nu))
+    return L / (4.0 * SHEAR_COEFFICIENT * shear * h * B)
+
+
+def enf_corrected_compliance(
+    a: npt.ArrayLike, *, L: float, h: float, B: float, E: float, nu: float
+) -> FloatArray:
+    """ENF compliance with the crack correction and Timoshenko shear.
+
+    ``C = C_beam(a + 0.42χh) + L/(4κGhB)``: :func:`enf_compliance` at the corrected crack
+    length (:func:`enf_crack_correction`) plus the shear term (κ = 5/6), which is the
+    same for every crack length and so leaves ``G_II`` at the corrected length unchanged.
+
+    Args:
+        a: Crack length(s) [mm], ``0 ≤ a ≤ 2L − 0.42χh``.
+        L: Half span [mm].
+        h: Arm thickness [mm].
+        B: Width [mm].
+        E: Young's modulus [MPa].
+        nu: Poisson's ratio.
+
+    Returns:
+        ``C`` [mm/N].
+    """
+    L = _positive("L", L)
+    B = _positive("B", B)
+    E = _positive("E", E)
+    nu = _poisson(nu)
+    a_eff = _array("a", a) + enf_crack_correction(h=h, E=E, nu=nu)
+    return enf_compliance(a_eff, L=L, h=h, B=B, E=E) + _shear_compliance(L, h, B, E, nu)
+
+
+def enf_corrected_propagation(
+    a: npt.ArrayLike, *, L: float, h: float, B: float, E: float, nu: float, G_IIc: float
+) -> tuple[FloatArray, FloatArray]:
+    """ENF propagation branches with the crack correction and shear.
+
+    ``P = sqrt(64BEI G_IIc/3)/b_e`` with ``b_e`` the ligament (:func:`enf_critical_load`)
+    of the corrected length ``a + 0.42χh`` and ``Δ = P·C`` with
+    :func:`enf_corrected_compliance`; ``a`` is the true crack length.
+
+    Args:
+        a: Crack length(s) [mm], ``0 < a < 2L − 0.42χh``.
+        L: Half span [mm].
+        h: Arm thickness [mm].
+        B: Width [mm].
+        E: Young's modulus [MPa].
+        nu: Poisson's ratio.
+        G_IIc: Mode-II fracture energy [N/mm].
+
+    Returns:
+        ``(delta, P)`` [mm, N].
+    """
+    nu = _poisson(nu)
+    a_eff = _array("a", a) + enf_crack_correction(h=h, E=E, nu=nu)
+    load = enf_critical_load(a_eff, L=L, h=h, B=B, E=E, G_IIc=G_IIc)
+    return load * enf_corrected_compliance(a, L=L, h=h, B=B, E=E, nu=nu), load
+
+
+def enf_corrected_initiation_load(
+    *, a0: float, L: float, h: float, B: float, E: float, nu: float, G_IIc: float
+) -> float:
+    """Initiation load with the crack correction, ``sqrt(64BEI G_IIc/3)/(a0 + 0.42χh)``.
+
+    114.2 N for the paper's Section 7.3 values (117.7 N without the correction).
+
+    Args:
+        a0: Pre-crack length [mm].
+        L: Half span [mm].
+        h: Arm thickness [mm].
+        B: Width [mm].
+        E: Young's modulus [MPa].
+        nu: Poisson's ratio.
+        G_IIc: Mode-II fracture energy [N/mm].
+
+    Returns:
+        ``P`` [N].
+    """
+    a_eff = _positive("a0", a0) + enf_crack_correction(h=h, E=E, nu=_poisson(nu))
+    return float(enf_critical_load(a_eff, L=L, h=h, B=B, E=E, G_IIc=G_IIc))
+
+
+# --------------------------------------------------------------------------------------
 # Section 7.4: MMB (mixed mode)
 # --------------------------------------------------------------------------------------
 def mmb_lever_loads(P: npt.ArrayLike, *, c: float, L: float) -> tuple[FloatArray, FloatArray]:
@@ -1430,21 +1554,117 @@ def mmb_curve(
     def load(a: FloatArray) -> FloatArray:
         return mmb_critical_load(a, G_Ic=G_Ic, G_IIc=G_IIc, criterion=criterion, **geo)
 
-    def delta_of_a(a: FloatArray) -> FloatArray:
-        return load(a) * k(a)
+    a_hi = two_l if c > L else two_l * (1.0 - 1e-12)
+    return _mmb_path(load, k, a0=a0, a_hi=a_hi, max_delta=max_delta,
+                     extra=(L, mmb_closure_length(c=c, L=L)), n=n)
 
+
+def _mmb_path(
+    load: Callable[[FloatArray], FloatArray],
+    k: Callable[[FloatArray], FloatArray],
+    *,
+    a0: float,
+    a_hi: float,
+    max_delta: float,
+    extra: tuple[float, ...],
+    n: int,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Linear branch ``Δ = P·k(a0)`` to ``load(a0)``, then ``(load(a)·k(a), load(a), a)``."""
     k0 = float(k(np.float64(a0)))
     P0 = float(load(np.float64(a0)))
     d0 = P0 * k0
     if max_delta <= d0:
         d = np.linspace(0.0, max_delta, n)
         return d, d / k0, np.full(n, a0)
-    a_c = mmb_closure_length(c=c, L=L)
-    a_hi = two_l if c > L else two_l * (1.0 - 1e-12)
+
+    def delta_of_a(a: FloatArray) -> FloatArray:
+        return load(a) * k(a)
+
     a_end = _branch_end(delta_of_a, a0, a_hi, max_delta)
     a_end = a_hi if a_end is None else a_end
     n1, n2 = _split(n, [0.25, 0.75])
     d1 = np.linspace(0.0, d0, n1)
-    a2 = _sample_a(a0, a_end, n2, (L, a_c))
+    a2 = _sample_a(a0, a_end, n2, extra)
     p2 = load(a2)
     return _concat((d1, d1 / k0, np.full(n1, a0)), (p2 * k(a2), p2, a2))
+
+
+def mmb_corrected_curve(
+    *,
+    length: float,
+    a0: float,
+    h: float,
+    B: float,
+    E: float,
+    nu: float,
+    G_Ic: float,
+    G_IIc: float,
+    lever_c: float,
+    max_delta: float,
+    criterion: str = "quadratic",
+    n: int = 200,
+    delta_measure: str = "mouth",
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """MMB path of :func:`mmb_curve` with root rotation and shear (beside it, not instead).
+
+    Each sub-problem gets its own corrected crack length: the mode-I one (a DCB) Williams'
+    ``a + χh``, the mode-II one (an ENF) Wang–Williams' ``a + 0.42χh``
+    (:func:`enf_crack_correction`). ``G_I`` and ``G_II`` are
+    :func:`mmb_energy_release_rates` at those lengths, the critical load follows from the
+    criterion as in :func:`mmb_critical_load`, the mouth opening is
+    :func:`mmb_mouth_opening` at ``a + χh``, and the lever displacement adds
+    ``C_I(a + χh) + C_II(a + 0.42χh)`` and the ENF shear term ``(P_II/P)²L/(4κGhB)``.
+    ``a`` (returned) is the true crack length, up to ``2L − χh``.
+
+    Args:
+        length: Span 2L [mm].
+        a0: Pre-crack length [mm].
+        h: Arm thickness [mm].
+        B: Width [mm].
+        E: Young's modulus [MPa].
+        nu: Poisson's ratio.
+        G_Ic: Mode-I fracture energy [N/mm].
+        G_IIc: Mode-II fracture energy [N/mm].
+        lever_c: Lever arm c [mm], > L/3.
+        max_delta: Largest ``delta`` [mm].
+        criterion: ``"quadratic"`` or ``"linear"``.
+        n: Approximate number of points.
+        delta_measure: ``"mouth"`` or ``"lever"``.
+
+    Returns:
+        ``(delta, P, a)`` [mm, N, mm].
+    """
+    two_l = _positive("length", length)
+    L = two_l / 2.0
+    c, L, h, B, E = _mmb_check(_positive("lever_c", lever_c), L, h, B, E)
+    nu = _poisson(nu)
+    G_Ic = _positive("G_Ic", G_Ic)
+    G_IIc = _positive("G_IIc", G_IIc)
+    max_delta = _positive("max_delta", max_delta)
+    p = _exponent(criterion)
+    n = _count(n)
+    shift_I = williams_chi(E, nu) * h
+    shift_II = enf_crack_correction(h=h, E=E, nu=nu)
+    a_hi = two_l - shift_I
+    a0 = float(_crack("a0", _positive("a0", a0), a_hi, closed=False))
+    geo = {"c": c, "L": L, "h": h, "B": B, "E": E}
+    shear = ((c + L) / L) ** 2 * _shear_compliance(L, h, B, E, nu)
+    if delta_measure == "mouth":
+        def k(a: FloatArray) -> FloatArray:
+            return mmb_mouth_opening(1.0, a + shift_I, **geo)
+    elif delta_measure == "lever":
+        def k(a: FloatArray) -> FloatArray:
+            return (mmb_mode_I_compliance(a + shift_I, **geo)
+                    + mmb_mode_II_compliance(a + shift_II, **geo) + shear)
+    else:
+        raise ValueError(f"delta_measure must be 'mouth' or 'lever', got {delta_measure!r}")
+
+    def load(a: FloatArray) -> FloatArray:
+        g_I = mmb_energy_release_rates(1.0, a + shift_I, **geo)[0]
+        g_II = mmb_energy_release_rates(1.0, a + shift_II, **geo)[1]
+        value = mixed_mode_criterion(g_I, g_II, G_Ic=G_Ic, G_IIc=G_IIc, criterion=criterion)
+        with np.errstate(divide="ignore"):
+            return np.asarray(value ** (-1.0 / (2.0 * p)))
+
+    return _mmb_path(load, k, a0=a0, a_hi=a_hi, max_delta=max_delta,
+                     extra=(L - shift_I, mmb_closure_length(c=c, L=L) - shift_I), n=n)

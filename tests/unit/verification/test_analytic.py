@@ -632,3 +632,75 @@ def test_other_invalid_inputs():
         an.dcb_propagation_load(0.0, h=1.0, B=10.0, E=1e5, G_Ic=0.26)
     with pytest.raises(ValueError, match=r"^a must"):
         an.enf_compliance(40.0, L=15.0, h=1.0, B=3.0, E=7e4)
+
+
+# ======================================================================================
+# ENF and MMB with root rotation and shear (shown beside the beam-theory curves)
+# ======================================================================================
+def test_enf_corrected_compliance_is_shifted_beam_plus_shear():
+    L, h, B, E, nu = ENF["length"] / 2, ENF["h"], ENF["B"], ENF["E"], 0.25
+    shift = an.enf_crack_correction(h=h, E=E, nu=nu)
+    assert shift == pytest.approx(0.42 * an.williams_chi(E, nu) * h, rel=1e-15)
+    assert shift == pytest.approx(0.275, abs=5e-4)
+    G = E / (2 * (1 + nu))
+    a = np.array([3.0, 9.0, L, 20.0])
+    ref = an.enf_compliance(a + shift, L=L, h=h, B=B, E=E) + L / (4 * 5 / 6 * G * h * B)
+    np.testing.assert_allclose(an.enf_corrected_compliance(a, L=L, h=h, B=B, E=E, nu=nu),
+                               ref, rtol=1e-14)
+
+
+def test_enf_corrected_branch_satisfies_G_from_its_compliance():
+    L, h, B, E, nu, Gc = ENF["length"] / 2, ENF["h"], ENF["B"], ENF["E"], 0.25, 1.002
+    geo = {"L": L, "h": h, "B": B, "E": E, "nu": nu}
+    shift = an.enf_crack_correction(h=h, E=E, nu=nu)
+    a = np.concatenate([np.linspace(9.5, L - shift - 0.5, 20),
+                        np.linspace(L - shift + 0.5, 2 * L - shift - 1.0, 20)])
+    d, P = an.enf_corrected_propagation(a, G_IIc=Gc, **geo)
+    np.testing.assert_allclose(d / P, an.enf_corrected_compliance(a, **geo), rtol=1e-13)
+
+    def comp(x):
+        return an.enf_corrected_compliance(x, **geo)
+
+    dist = np.minimum(np.abs(a + shift - L), 2 * L - a - shift)
+    G, err = fd_G_and_error(comp, P, a, dist, B=B, scale=L)
+    assert np.all(np.abs(G - Gc) <= 4 * err + 8 * EPS * Gc)
+    # the paper's values: 114.2 N instead of 117.7 N
+    P0 = an.enf_corrected_initiation_load(a0=9.0, G_IIc=Gc, **geo)
+    assert P0 == pytest.approx(117.706 * 9.0 / (9.0 + shift), rel=1e-4)
+    assert P0 == pytest.approx(114.2, abs=0.05)
+
+
+def test_mmb_corrected_curve_criterion_and_slope():
+    p = {**MMB, "G_Ic": 1.002}
+    L, c, nu = p["length"] / 2, 13.1, 0.25
+    geo = {"c": c, "L": L, "h": p["h"], "B": p["B"], "E": p["E"]}
+    s1 = an.williams_chi(p["E"], nu) * p["h"]
+    s2 = an.enf_crack_correction(h=p["h"], E=p["E"], nu=nu)
+    d, P, a = an.mmb_corrected_curve(**p, nu=nu, lever_c=c, max_delta=3.0, n=400)
+    d0, P0, _ = an.mmb_curve(**p, lever_c=c, max_delta=3.0, n=400)
+    # linear branch: mouth compliance of the mode-I problem at a0 + χh
+    lin = a == p["a0"]
+    np.testing.assert_allclose(d[lin][1:] / P[lin][1:],
+                               an.mmb_mouth_opening(1.0, p["a0"] + s1, **geo), rtol=1e-13)
+    # propagation: the quadratic criterion with G_I at a + χh and G_II at a + 0.42χh,
+    # each recomputed from its compliance by finite differences
+    prop = (a > p["a0"]) & (np.abs(a + s1 - L) > 0.05) & (np.abs(a + s2 - L) > 0.05)
+    ap, Pp = a[prop], P[prop]
+
+    def c_I(x):
+        return an.mmb_mode_I_compliance(x, **geo)
+
+    def c_II(x):
+        return an.mmb_mode_II_compliance(x, **geo)
+
+    da = 1e-5
+    G_I = an.propagation_energy_release_rate(c_I, Pp, ap + s1, B=p["B"], da=da)
+    G_II = an.propagation_energy_release_rate(c_II, Pp, ap + s2, B=p["B"], da=da)
+    crit = an.mixed_mode_criterion(G_I, G_II, G_Ic=p["G_Ic"], G_IIc=p["G_IIc"])
+    np.testing.assert_allclose(crit, 1.0, rtol=1e-6)
+    # lower and more compliant than beam theory (83.8 N against 88.1 N)
+    assert P.max() == pytest.approx(83.75, abs=0.05)
+    assert P.max() < 0.96 * P0.max()
+    assert d[np.argmax(P)] > d0[np.argmax(P0)]
+    with pytest.raises(ValueError, match="delta_measure"):
+        an.mmb_corrected_curve(**p, nu=nu, lever_c=c, max_delta=3.0, delta_measure="x")
