@@ -9,10 +9,10 @@ slow acceptance tests and ``docs/reference_fem.md`` use these measures.
 * **State-matched errors**: the FE load and ``delta`` against the analytical ones at the
   same :math:`a_{eq}` (both coordinates must match).
 * **Distance to the curve**: for each FE point, the smallest relative distance
-  :math:`\min_k \sqrt{((\Delta - \Delta_k)/\Delta)^2 + ((P - P_k)/P)^2}` to a densely
-  sampled analytical curve (the curve as a geometric object; where the analytical branch
-  is steep or snaps back, a point can be close to the curve without being at the same
-  crack length).
+  :math:`\min \sqrt{((\Delta - \Delta_c)/\Delta)^2 + ((P - P_c)/P)^2}` over the points
+  :math:`(\Delta_c, P_c)` of the analytical curve (a polyline through dense samples):
+  the curve as a geometric object. Where the analytical branch is steep or snaps back, a
+  point can be close to the curve without being at the same crack length.
 """
 
 from __future__ import annotations
@@ -49,13 +49,15 @@ def energy_equivalent_crack(
 def curve_distance(
     delta: npt.ArrayLike, load: npt.ArrayLike, d_curve: npt.ArrayLike, p_curve: npt.ArrayLike
 ) -> FloatArray:
-    """Smallest relative distance of each point ``(delta, load)`` to a sampled curve.
+    """Smallest relative distance of each point ``(delta, load)`` to a polyline curve.
+
+    In the coordinates ``(δ/delta_i, P/load_i)`` of point i, the distance from ``(1, 1)``
+    to the nearest segment of the polyline through the curve samples.
 
     Args:
         delta: FE ``delta`` values (mm), shape ``(m,)``, non-zero.
         load: FE loads (N), shape ``(m,)``, non-zero.
-        d_curve: Curve ``delta`` samples (mm), shape ``(k,)``; sample densely (the
-            distance to the samples bounds the distance to the curve from above).
+        d_curve: Curve ``delta`` samples (mm), in order along the curve, shape ``(k,)``.
         p_curve: Curve loads (N), shape ``(k,)``.
 
     Returns:
@@ -65,7 +67,14 @@ def curve_distance(
     p = np.asarray(load, dtype=np.float64)[:, None]
     dc = np.asarray(d_curve, dtype=np.float64)[None, :]
     pc = np.asarray(p_curve, dtype=np.float64)[None, :]
-    return np.sqrt(((d - dc) / d) ** 2 + ((p - pc) / p) ** 2).min(axis=1)
+    x, y = dc / d - 1.0, pc / p - 1.0  # curve relative to each point, shape (m, k)
+    if x.shape[1] == 1:
+        return np.hypot(x[:, 0], y[:, 0])
+    x0, y0, ex, ey = x[:, :-1], y[:, :-1], np.diff(x, axis=1), np.diff(y, axis=1)
+    length2 = ex**2 + ey**2
+    t = np.divide(-(x0 * ex + y0 * ey), length2, out=np.zeros_like(x0), where=length2 > 0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.hypot(x0 + t * ex, y0 + t * ey).min(axis=1)
 
 
 def _range(x: FloatArray) -> tuple[float, float]:
@@ -78,7 +87,8 @@ def enf_branch_errors(
 ) -> dict[str, dict[str, Any]]:
     """Post-peak errors of an ENF history against the beam-theory propagation branches.
 
-    Rows after the peak with ``a0 + margin < a_eq < 2L − margin`` are compared, split at
+    Rows after the initiation peak (the largest load while ``a_eq < L``) with
+    ``a0 + margin < a_eq < 2L − margin`` are compared, split at
     ``a_eq = L`` into the first (unstable, B–C–D) and second (stable, E–F) branch.
 
     Args:
@@ -108,7 +118,9 @@ def enf_branch_errors(
 
     delta, load = column(history, "delta"), column(history, "load")
     a_eq = energy_equivalent_crack(history, a0=g.a0, G_c=c.G_IIc, B=g.thickness)
-    ip = int(np.argmax(load))
+    # the initiation peak: the largest load before a_eq reaches L (the stable branch
+    # rises without bound as a → 2L)
+    ip = int(np.argmax(np.where(a_eq < L, load, -np.inf)))
     post = (np.arange(delta.size) > ip) & (a_eq > g.a0 + margin) & (a_eq < g.length - margin)
     a_top = g.length - margin
     out = {}

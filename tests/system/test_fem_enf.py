@@ -1,19 +1,25 @@
 # SPDX-License-Identifier: MIT
 """ENF with the FE reference: path-following through the snap-back, and its limits.
 
-Fast tests use a coarse mesh (Q2, dx = 0.6 mm, dy = 0.2 mm, fem.steps = 60; a few
-seconds). The slow tests are the issue's acceptance at the default mesh.
+Fast tests use a coarse mesh (Q2, dx = 0.3 mm, the paper's column width, dy = 0.2 mm,
+fem.steps = 60; about 5 s; dx = 0.6 mm leaves two cells in the mode-II cohesive zone at
+τc = 220 MPa and a sawtooth of ±10 %). The slow tests are the issue's acceptance at the
+default mesh.
 
 Comparison with beam theory (paper Eqs. 42–44, corrected in verification.analytic):
 along the propagation branches the FE crack front is smeared over the cohesive zone, so
 the FE state is compared with the analytical one at the energy-equivalent crack length
 ``a_eq = a0 + D/(G_IIc B)`` (D the dissipated energy), which is exact for LEFM.
 
-Known misses (see docs/reference_fem.md, measured): the FE peak is about 7 % below the
-linear-elastic 117.7 N at the default τc = 180 MPa, because the mode-II cohesive zone
-(≈1.5 mm) is not small against a0 = 9 mm and the 2D arms are 3.7 % more compliant than
-beam theory (shear and root rotation). It approaches the LEFM value as τc grows
-(112.1 N at τc = 300 MPa).
+Known misses (see docs/reference_fem.md, measured at the default mesh): the FE peak,
+110.3 N at τc = 220 MPa, is 6.3 % below the linear-elastic 117.7 N. Of that, 2.1 % is
+2D elasticity against beam theory (shear and root rotation: the sharp-crack LEFM peak of
+the same 2D mesh with a rigid interface is 115.2 N; Wang–Williams' a0 + 0.42χh gives
+114.2 N), 1.0 % the compliance of the Eq. 32 interface springs (114.1 N), and the rest the
+mode-II cohesive zone (about 1.2 mm against a0 = 9 mm); refining the mesh does not close
+the gap (110.0 N at dx = 0.15). Post-peak, the loads at the same a_eq are within 5 % of
+beam theory but the deflections are up to 9 % above it (the 2D arms are more compliant);
+against the corrected curve both are within 3.3 %.
 """
 
 from mpi4py import MPI
@@ -22,10 +28,15 @@ import numpy as np
 import pytest
 
 from cdbbm_fx.scene import create_scene
+from reference_fem.compare import enf_branch_errors
 from reference_fem.model import FEMModel
-from verification.analytic import enf_initiation_load, enf_propagation
+from verification.analytic import (
+    enf_corrected_initiation_load,
+    enf_initiation_load,
+    enf_propagation,
+)
 
-COARSE = {"mesh.dx": 0.6, "mesh.dy": 0.2, "fem.steps": 60}
+COARSE = {"mesh.dx": 0.3, "mesh.dy": 0.2, "fem.steps": 60}
 ENF_PEAK = 117.7  # N, linear-elastic initiation load of the issue
 
 
@@ -64,7 +75,8 @@ def test_arc_length_traces_the_snap_back(coarse):
     # unstable branch: delta and load both decrease after the peak ...
     assert delta[imin] < delta[ip] * (1.0 - 0.01)
     assert load[imin] < load[ip]
-    assert np.all(arc[ip:imin + 1] == 1)
+    # (the step that reaches the peak may still be displacement-controlled)
+    assert np.all(arc[ip + 1:imin + 1] == 1)
     # ... then both rise on the stable branch, past the peak deflection
     later = np.arange(imin + 1, delta.size)
     assert delta[-1] >= scene.loading.max_delta > delta[ip]
@@ -118,8 +130,9 @@ def default_mesh():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="measured FE peak 109.1 N, 7.3 % below 117.7 N: cohesive zone "
-                   "and 2D arm compliance (docs/reference_fem.md)", strict=False)
+@pytest.mark.xfail(reason="measured FE peak 110.3 N, 6.3 % below 117.7 N: 2D arms (2.1 %), "
+                   "Eq. 32 interface (1.0 %), mode-II cohesive zone (docs/reference_fem.md)",
+                   strict=False)
 def test_peak_within_5_percent_of_lefm(default_mesh):
     _, result = default_mesh
     assert result.summary["peak_load"] == pytest.approx(ENF_PEAK, rel=0.05)
@@ -135,16 +148,48 @@ def test_lefm_initiation_load_is_the_issue_value(default_mesh):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="post-peak loads within 5 %, but deflections up to 9 % above "
-                   "beam theory (2D arms 3.7 % more compliant)", strict=False)
-def test_post_peak_branches_within_5_percent(default_mesh):
+def test_peak_below_the_corrected_lefm_peak_by_the_cohesive_zone(default_mesh):
+    # Not the issue's target (that is 117.7 N): the corrected LEFM peak (a0 + 0.42χh,
+    # 114.2 N) bounds a cohesive FE peak from above up to the Wang-Williams error (the
+    # 2D sharp-crack peak is 115.2 N, +0.9 %); the cohesive zone lowers it by a few %.
     scene, result = default_mesh
     g, m, c = scene.geometry, scene.material, scene.cohesive
-    delta, load, dissipated = _arrays(result, "delta", "load", "dissipated_energy")
-    a_eq = g.a0 + dissipated / (c.G_IIc * g.thickness)
-    ip = int(np.argmax(load))
-    on = (np.arange(delta.size) > ip) & (a_eq > g.a0 + 1.0) & (a_eq < g.length - 1.0)
-    d_an, p_an = enf_propagation(a_eq[on], L=g.length / 2, h=g.half_height, B=g.thickness,
-                                 E=m.E, G_IIc=c.G_IIc)
-    assert np.all(np.abs(load[on] / p_an - 1.0) <= 0.05)
-    assert np.all(np.abs(delta[on] / d_an - 1.0) <= 0.05)
+    p_corr = enf_corrected_initiation_load(a0=g.a0, L=g.length / 2, h=g.half_height,
+                                           B=g.thickness, E=m.E, nu=m.nu, G_IIc=c.G_IIc)
+    ratio = result.summary["peak_load"] / p_corr
+    assert 0.95 < ratio < 1.01, ratio
+
+
+@pytest.mark.slow
+def test_post_peak_loads_within_5_percent_of_beam_theory(default_mesh):
+    scene, result = default_mesh
+    e = enf_branch_errors(scene, result.history)
+    for branch in ("first", "second"):
+        assert e[branch]["rows"] >= 10
+        lo, hi = e[branch]["load"]
+        assert -0.05 <= lo and hi <= 0.05, (branch, e[branch])
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="post-peak loads within 5 %, but deflections up to 8.9 % above "
+                   "beam theory (the 2D arms are more compliant; within 3.3 % of the "
+                   "corrected curve)", strict=False)
+def test_post_peak_branches_within_5_percent(default_mesh):
+    scene, result = default_mesh
+    e = enf_branch_errors(scene, result.history)
+    for branch in ("first", "second"):
+        for key in ("load", "delta"):
+            lo, hi = e[branch][key]
+            assert -0.05 <= lo and hi <= 0.05, (branch, key, e[branch])
+
+
+@pytest.mark.slow
+def test_post_peak_branches_within_5_percent_of_the_corrected_curve(default_mesh):
+    scene, result = default_mesh
+    e = enf_branch_errors(scene, result.history, corrected=True)
+    for branch in ("first", "second"):
+        assert e[branch]["rows"] >= 10
+        for key in ("load", "delta"):
+            lo, hi = e[branch][key]
+            assert -0.05 <= lo and hi <= 0.05, (branch, key, e[branch])
+        assert e[branch]["distance"] <= 0.05

@@ -173,3 +173,23 @@ def test_load_pattern_and_rigid_translation(case):
                                                                 * 2])))
     assert total == pytest.approx(expected, abs=8 * EPS)
     pb.system.destroy()
+
+
+@pytest.mark.mpi
+def test_mmb_delta_is_the_mouth_opening_and_V_the_lever_displacement():
+    # u_y = 0.2 y + 0.05 x + 0.001 x² (exact in Q2): the mouth opening is 0.4 h and the
+    # lever point moves by (c/L) u_y(0, h) - ((c + L)/L) u_y(L, h) (downward positive)
+    pb = small_problem("Q2", "mmb")
+    cfg = pb.config
+    h, L, c = cfg.half_height, cfg.half_span, cfg.lever_c
+
+    def uy(x, y):
+        return 0.2 * y + 0.05 * x + 0.001 * x**2
+
+    pb.uh.interpolate(lambda x: np.vstack([np.zeros_like(x[0]), uy(x[0], x[1])]))
+    delta = float(pb.loading.delta.x.petsc_vec.dot(pb.uh.x.petsc_vec))
+    assert delta == pytest.approx(uy(0.0, h) - uy(0.0, -h), rel=1e-12)
+    V = pb.system.generalized_displacement(pb.uh)
+    assert V == pytest.approx((c / L) * uy(0.0, h) - ((c + L) / L) * uy(L, h), rel=1e-12)
+    assert pb.loading.lever
+    pb.system.destroy()
