@@ -6,10 +6,17 @@ Fast tests use a coarse mesh (Q2, dx = 0.5 mm, dy = 0.25 mm, fem.steps = 60, Δ 
 the lever displacement V are work-conjugate, so the external work ∫P dV must balance
 stored plus dissipated energy to the trapezoidal error ``½|ΔPΔV|`` per step.
 
-Known miss (docs/reference_fem.md, measured): with the default σc = τc = 7 MPa the beam
-shear stress of the intact ligament, 3V/(4Bh) with V = P_II/2, reaches τc at P ≈ 50 N,
-well below the LEFM peak (88 N): the whole ligament softens in shear, and the
-linear-elastic curve does not describe the FE (or any cohesive) response.
+Known misses (docs/reference_fem.md, measured):
+
+* With the default σc = τc = 7 MPa the beam shear stress of the intact ligament,
+  3V/(4Bh) with V = P_II/2, reaches τc at P ≈ 50 N, well below the LEFM peak (88 N): the
+  whole ligament softens in shear, and the linear-elastic curve does not describe the FE
+  (or any cohesive) response.
+* With the documented acceptance strengths :data:`STRONG` (σc = 70, τc = 220 MPa: the ENF
+  column of Table 1, the same material) the peak is 82.4 N, 6.5 % below the beam-theory
+  curve: the sharp-crack 2D problem is already 4.6 % below it (root rotation raises G_I
+  by 15 %), so no strength meets 5 %; it is 1.7 % below the corrected curve. The branch
+  follows the curve on average but as a ±18 % sawtooth of mixed-mode failures.
 """
 
 from mpi4py import MPI
@@ -18,10 +25,14 @@ import numpy as np
 import pytest
 
 from cdbbm_fx.scene import create_scene
+from reference_fem.compare import mmb_branch_errors
 from reference_fem.model import FEMModel
 from verification.analytic import mmb_curve
 
 COARSE = {"mesh.dx": 0.5, "mesh.dy": 0.25, "fem.steps": 60, "loading.max_delta": 2.0}
+#: Strengths of the acceptance runs: Table 1, ENF column (E = 70 GPa, ν = 0.25, G_IIc as
+#: here); the paper's MMB values (4-10 MPa) give no LEFM regime.
+STRONG = {"cohesive.sigma_c": 70.0, "cohesive.tau_c": 220.0}
 
 
 def _arrays(result, *keys):
@@ -61,8 +72,9 @@ def test_lever_load_and_displacement_are_work_conjugate(coarse):
 
 @pytest.mark.slow
 @pytest.mark.xfail(reason="σc = τc = 7 MPa: the ligament softens in shear before the LEFM "
-                   "peak; measured FE loads stay below 70 N (LEFM peak 88 N)", strict=False)
-def test_peak_within_5_percent_of_the_quadratic_criterion_curve():
+                   "peak; measured FE loads stay below 70 N up to Δ = 3 mm (LEFM peak 88 N)",
+                   strict=False)
+def test_default_strengths_peak_within_5_percent_of_the_quadratic_criterion_curve():
     scene = create_scene("mmb", {})
     result = FEMModel(scene, MPI.COMM_WORLD).run(None)
     g, m, c = scene.geometry, scene.material, scene.cohesive
@@ -70,3 +82,48 @@ def test_peak_within_5_percent_of_the_quadratic_criterion_curve():
                            G_Ic=c.G_Ic, G_IIc=c.G_IIc, lever_c=g.lever_c,
                            max_delta=scene.loading.max_delta, criterion="quadratic")
     assert result.summary["peak_load"] == pytest.approx(p_an.max(), rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def strong():
+    scene = create_scene("mmb", STRONG)
+    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="measured 82.4 N, 6.5 % below the beam-theory peak 88.1 N; the "
+                   "sharp-crack 2D problem is already 4.6 % below it (root rotation)",
+                   strict=False)
+def test_peak_within_5_percent_of_the_quadratic_criterion_curve(strong):
+    scene, result = strong
+    assert result.summary["status"] == "completed"
+    assert abs(mmb_branch_errors(scene, result.history)["peak"][2]) <= 0.05
+
+
+@pytest.mark.slow
+def test_peak_within_5_percent_of_the_corrected_curve(strong):
+    # beside the target, not instead of it: a + χh (mode I), a + 0.42χh (mode II)
+    scene, result = strong
+    assert result.summary["status"] == "completed"
+    assert abs(mmb_branch_errors(scene, result.history, corrected=True)["peak"][2]) <= 0.05
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="the branch is a sawtooth of mixed-mode failures: measured load "
+                   "at the same Δ -17.6..+18.4 % (mean -2.4 %) at the default mesh, "
+                   "-9.2..+11.5 % at dx = 0.125", strict=False)
+def test_propagation_branch_within_5_percent(strong):
+    scene, result = strong
+    e = mmb_branch_errors(scene, result.history)
+    lo, hi = e["load_at_delta"]
+    assert -0.05 <= lo and hi <= 0.05, e
+
+
+@pytest.mark.slow
+def test_propagation_branch_mean_within_5_percent(strong):
+    # the sawtooth averages out over the branch (DCB: the same measure, MEAN_TOL)
+    scene, result = strong
+    e = mmb_branch_errors(scene, result.history)
+    assert e["rows"] >= 30
+    assert abs(e["mean_load_at_delta"]) <= 0.05, e
+    assert result.history[-1]["crack_length"] > scene.geometry.length / 2
