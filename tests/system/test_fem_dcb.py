@@ -229,18 +229,27 @@ def test_default_pre_peak_slope_within_2_percent(default_run):
 @pytest.mark.parametrize("case", [
     "dcb",
     pytest.param("enf", marks=pytest.mark.xfail(
-        reason="measured 109.928, 110.019, 110.144 N (moves 0.091 then 0.125 N, 0.1 % of "
-        "the peak: the size of the step-sampling noise); from dx = 0.6 mm the moves shrink "
-        "(4.77 then 0.09 N), docs/reference_fem.md table 4.4", strict=False)),
+        reason="measured 109.928, 110.019, 110.144 N (moves 0.091 then 0.125 N): with "
+        "Eq. 32 the interface stiffens at each level (K0 = E/dy, +0.1 % per level); at "
+        "fixed K the moves shrink (enf_fixed_k), docs/reference_fem.md table 4.4",
+        strict=False)),
+    # the same with the interface stiffness of the default mesh at every level, so that
+    # only the discretization changes (measured 109.928, 110.167, 110.191 N)
+    pytest.param("enf_fixed_k", id="enf_fixed_k"),
 ])
 def test_refining_twice_moves_the_peak_less_each_time(case):
     # default mesh, then dx and dy halved twice (about 6 min for the DCB, 7 for the ENF)
-    base = create_scene(case, {})
+    extra = {}
+    if case == "enf_fixed_k":
+        case = "enf"
+        extra = {"fem.interface_stiffness": create_scene(case).material.E
+                 / create_scene(case).mesh.dy}
+    base = create_scene(case, extra)
     peaks = []
     for k in range(3):
         f = 0.5**k
-        scene = create_scene(case, {"mesh.dx": base.mesh.dx * f, "mesh.dy": base.mesh.dy * f,
-                                    "fem.steps": 300})
+        scene = create_scene(case, {**extra, "mesh.dx": base.mesh.dx * f,
+                                    "mesh.dy": base.mesh.dy * f, "fem.steps": 300})
         peaks.append(FEMModel(scene, MPI.COMM_WORLD).run(None, stop_below_peak=0.9)
                      .summary["peak_load"])
     moves = np.abs(np.diff(peaks))
