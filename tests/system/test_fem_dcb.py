@@ -217,6 +217,17 @@ def test_default_branch_within_1_5_percent_at_every_step(default_run):
 
 
 @pytest.mark.slow
+def test_default_dissipation_is_fracture_energy_times_crack_advance(default_run):
+    # measured dD/da = 0.9995 G_Ic B (acceptance 2 %)
+    scene, result = default_run
+    g, c = scene.geometry, scene.cohesive
+    crack, dissipated = _arrays(result, "crack_length", "dissipated_energy")
+    grown = crack > g.a0 + 1.0
+    slope = np.polyfit(crack[grown], dissipated[grown], 1)[0]
+    assert slope / (c.G_Ic * g.thickness) == pytest.approx(1.0, abs=DISSIPATION_TOL)
+
+
+@pytest.mark.slow
 def test_default_pre_peak_slope_within_2_percent(default_run):
     scene, result = default_run
     g, m = scene.geometry, scene.material

@@ -193,3 +193,14 @@ def test_post_peak_branches_within_5_percent_of_the_corrected_curve(default_mesh
             lo, hi = e[branch][key]
             assert -0.05 <= lo and hi <= 0.05, (branch, key, e[branch])
         assert e[branch]["distance"] <= 0.05
+
+
+@pytest.mark.slow
+def test_default_dissipation_is_fracture_energy_times_crack_advance(default_mesh):
+    # measured dD/da = 0.997 G_IIc B (acceptance 2 %)
+    scene, result = default_mesh
+    g, c = scene.geometry, scene.cohesive
+    crack, dissipated = _arrays(result, "crack_length", "dissipated_energy")
+    grown = (crack > g.a0 + 1.0) & (crack < g.length - 1.0)
+    slope = np.polyfit(crack[grown], dissipated[grown], 1)[0]
+    assert slope / (c.G_IIc * g.thickness) == pytest.approx(1.0, abs=0.02)
