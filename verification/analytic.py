@@ -53,6 +53,12 @@ Derived here versus printed in the paper (text extracted from the web page):
   ``G_I = 0`` once that mode-I tip moment turns closing (only for ``c < L``, at
   ``a > 2L(c + L)/(3L − c)``: the tip is then in frictionless contact). Either criterion
   exponent (1 or 2) is solved per crack length in closed form.
+
+Beside the beam-theory curves (the targets of the issues) and not instead of them:
+``enf_corrected_*`` (crack length ``a + 0.42χh``, Wang & Williams 1992, plus the
+Timoshenko shear term ``L/(4κGhB)``) and :func:`mmb_corrected_curve` (mode-I part at
+``a + χh``, mode-II part at ``a + 0.42χh``), which account for root rotation and shear
+and explain the differences of 2D models from beam theory.
 """
 
 from __future__ import annotations
@@ -1570,8 +1576,9 @@ def _mmb_path(
     n: int,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Linear branch ``Δ = P·k(a0)`` to ``load(a0)``, then ``(load(a)·k(a), load(a), a)``."""
-    k0 = float(k(np.float64(a0)))
-    P0 = float(load(np.float64(a0)))
+    start = np.array([a0])
+    k0 = float(k(start)[0])
+    P0 = float(load(start)[0])
     d0 = P0 * k0
     if max_delta <= d0:
         d = np.linspace(0.0, max_delta, n)
@@ -1586,7 +1593,8 @@ def _mmb_path(
     d1 = np.linspace(0.0, d0, n1)
     a2 = _sample_a(a0, a_end, n2, extra)
     p2 = load(a2)
-    return _concat((d1, d1 / k0, np.full(n1, a0)), (p2 * k(a2), p2, a2))
+    delta, force, crack = _concat((d1, d1 / k0, np.full(n1, a0)), (p2 * k(a2), p2, a2))
+    return delta, force, crack
 
 
 def mmb_corrected_curve(
