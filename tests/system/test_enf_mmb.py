@@ -69,13 +69,15 @@ def test_enf_follows_the_analytical_branches():
     slope = np.polyfit(D[pre], P[pre], 1)[0]
     assert slope * float(enf_compliance(a0, **kw)) == pytest.approx(1.0, rel=0.05)
     # after the drop, the stable branches of Eqs. 43 (a0 < a <= L) and 44 (a > L); the drop
-    # ends when the crack stops jumping: the first step after the peak that advances it by
-    # at most one sub-block
+    # ends when the crack stops jumping: the first step after the peak, with the crack
+    # past a0, that advances it by at most one sub-block
     a_grid = np.linspace(0.72 * kw["L"], 1.99 * kw["L"], 4000)
     D_ref, P_ref = enf_propagation(a_grid, G_IIc=model.scene.cohesive.G_IIc, **kw)
     jump = int(np.argmax(P))
-    growth = np.diff(a[jump:])
-    arrested = jump + 1 + int(np.argmax(growth <= model.scene.mesh.dx * (1 + 1e-9)))
+    steps = np.arange(P.size)
+    growth = np.diff(a, prepend=a[0])
+    calm = (steps > jump) & (a > a0) & (growth <= model.scene.mesh.dx * (1 + 1e-9))
+    arrested = int(np.argmax(calm))
     for lo, hi in ((a0, kw["L"]), (kw["L"], 2 * kw["L"])):
         sel = (np.arange(P.size) > arrested) & (a > lo) & (a <= hi)
         assert sel.sum() >= 5
