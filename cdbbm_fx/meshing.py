@@ -165,6 +165,9 @@ def _specimen_mesh(scene: Scene, comm: Any) -> MeshData:
         comm, [np.array([0.0, -h]), np.array([length, h])], [nx, ny], cell_type=cell_type,
         ghost_mode=dmesh.GhostMode.shared_facet,
     )
+    if m.distortion > 0.0:
+        _distort(msh.geometry.x, m.distortion, m.seed, length / nx, 2.0 * h / ny,
+                 x_fixed=(0.0, length), y_fixed=(-h, 0.0, h))
     fdim = msh.topology.dim - 1
     msh.topology.create_connectivity(fdim, msh.topology.dim)
     tol = 1e-9 * length
@@ -174,6 +177,31 @@ def _specimen_mesh(scene: Scene, comm: Any) -> MeshData:
     order = np.argsort(plane)
     facet_tags = dmesh.meshtags(msh, fdim, plane[order].astype(np.int32), values[order])
     return MeshData(msh, None, facet_tags, -1, -1, FRACTURE_FACETS, PRECRACK, -1)
+
+
+def _distort(
+    x: npt.NDArray[np.float64],
+    fraction: float,
+    seed: int,
+    hx: float,
+    hy: float,
+    *,
+    x_fixed: tuple[float, ...],
+    y_fixed: tuple[float, ...],
+) -> None:
+    """Move nodes by up to ``fraction`` of the cell size, in place (``mesh.distortion``).
+
+    A node on a line ``x = c`` (``c`` in ``x_fixed``) keeps its x, one on ``y = c`` keeps
+    its y: boundaries and the crack plane stay straight. The numbers come from the node
+    coordinates (:func:`_hash_unit`), so every rank moves a shared node alike.
+    """
+    tol = 1e-9 * max(hx, hy)
+    free_x = np.all([np.abs(x[:, 0] - c) > tol for c in x_fixed], axis=0)
+    free_y = np.all([np.abs(x[:, 1] - c) > tol for c in y_fixed], axis=0)
+    r0 = _hash_unit(x[:, :2], seed)
+    r1 = _hash_unit(x[:, 1::-1].copy(), seed + 7)
+    x[free_x, 0] += fraction * hx * r0[free_x]
+    x[free_y, 1] += fraction * hy * r1[free_y]
 
 
 def _read_msh(scene: Scene, comm: Any) -> MeshData:

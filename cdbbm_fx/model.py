@@ -42,6 +42,7 @@ from .terms import (
     create_bonding_springs,
 )
 from .terms.fixed_points import create_fixed_points
+from .validation import check_cdbbm_scene
 
 __all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult"]
 
@@ -118,6 +119,7 @@ class CDBBMModel:
     def __init__(self, scene: Scene, comm: Any = None) -> None:
         if scene.definition.available:
             raise SceneError(f"case {scene.case} cannot run yet: {scene.definition.available}")
+        check_cdbbm_scene(scene)  # method-specific checks, before any mesh is built
         import_dolfinx()
         from mpi4py import MPI
 

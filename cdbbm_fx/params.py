@@ -64,6 +64,8 @@ def param(
     high_open: bool = False,
     choices: tuple[Any, ...] | None = None,
     typical: tuple[float, float] | None = None,
+    row_length: int | None = None,
+    doc_row: str = "",
 ) -> Any:
     """Declare a section field with its unit, description and allowed range.
 
@@ -76,7 +78,10 @@ def param(
         low_open: Exclude ``low`` itself.
         high_open: Exclude ``high`` itself.
         choices: Allowed values for a string or enumerated field.
-        typical: Range outside which a :class:`ParameterWarning` is issued (units check).
+        typical: Range of ``|value|`` outside which a :class:`ParameterWarning` is issued
+            (the units check: a value off by ~1000 was likely given in other units).
+        row_length: List fields: every entry is a list of this many numbers.
+        doc_row: List fields: what an entry holds, e.g. ``"[x, y, Fx, Fy]"``.
     """
     meta = {
         "unit": unit,
@@ -87,6 +92,8 @@ def param(
         "high_open": high_open,
         "choices": choices,
         "typical": typical,
+        "row_length": row_length,
+        "doc_row": doc_row,
     }
     if isinstance(default, list | tuple):
         return field(default=tuple(default), metadata=meta)
@@ -102,6 +109,34 @@ def _range_text(name: str, m: Mapping[str, Any]) -> str:
     if hi is not None:
         parts.append(f" {'<' if m['high_open'] else '≤'} {hi:g}")
     return "".join(parts)
+
+
+def _allowed(name: str, m: Mapping[str, Any]) -> str:
+    """``", allowed 0 < E"`` for a bounded field, else ``""``."""
+    if m.get("low") is None and m.get("high") is None:
+        return ""
+    return f", allowed {_range_text(name, m)}"
+
+
+#: Unit slips the units check names: (factor, what the value was probably given in).
+_UNIT_SLIPS: dict[str, tuple[tuple[float, str], ...]] = {
+    "MPa": ((1e-3, "GPa"), (1e6, "Pa"), (1e3, "kPa")),
+    "mm": ((1e-3, "m"), (1e-1, "cm")),
+    "N/mm": ((1e3, "N/m = J/m^2"),),
+    "g/mm^3": ((1e6, "kg/m^3"), (1e3, "g/cm^3")),
+    "mm/ms^2": ((1e3, "m/s^2"),),
+    "N/mm^3": ((1e9, "N/m^3"),),
+}
+
+
+def _units_hint(key: str, value: float, unit: str, typical: tuple[float, float]) -> str:
+    """Message of the units check, naming the likely unit slip when one fits."""
+    text = (f"{key} = {value:g} {unit} is outside the usual {typical[0]:g}–{typical[1]:g} "
+            f"{unit}: check the units (mm, N, MPa, ms, g)")
+    for factor, other in _UNIT_SLIPS.get(unit, ()):
+        if typical[0] <= abs(value) / factor <= typical[1]:
+            return text + f"; was it given in {other}? That is {value / factor:g} {unit}"
+    return text
 
 
 @dataclass(frozen=True)
@@ -128,15 +163,18 @@ class SectionBase:
             return value
         if isinstance(default, int | float) and not isinstance(default, bool):
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ParameterError(f"{key} = {value!r} must be a number [{unit}]")
+                raise ParameterError(f"{key} = {value!r} must be a number [{unit}]"
+                                     f"{_allowed(f.name, m)}")
             if isinstance(default, int) and not isinstance(default, bool):
-                if float(value) != int(value):
-                    raise ParameterError(f"{key} = {value!r} must be a whole number")
+                if not math.isfinite(value) or float(value) != int(value):
+                    raise ParameterError(f"{key} = {value!r} must be a whole number"
+                                         f"{_allowed(f.name, m)}")
                 value = int(value)
             else:
                 value = float(value)
             if not math.isfinite(value):
-                raise ParameterError(f"{key} = {value!r} must be finite [{unit}]")
+                raise ParameterError(f"{key} = {value!r} must be finite [{unit}]"
+                                     f"{_allowed(f.name, m)}")
             lo, hi = m.get("low"), m.get("high")
             bad_lo = lo is not None and (value < lo or (m["low_open"] and value == lo))
             bad_hi = hi is not None and (value > hi or (m["high_open"] and value == hi))
@@ -147,12 +185,8 @@ class SectionBase:
                 )
             typical = m.get("typical")
             if typical is not None and value != 0 and not (typical[0] <= abs(value) <= typical[1]):
-                warnings.warn(
-                    f"{key} = {value:g} {unit} is outside the usual {typical[0]:g}–{typical[1]:g}"
-                    f" {unit}: check the units (mm, N, MPa, ms, g)",
-                    ParameterWarning,
-                    stacklevel=4,
-                )
+                warnings.warn(_units_hint(key, value, unit, typical), ParameterWarning,
+                              stacklevel=4)
             return value
         if isinstance(default, str):
             if not isinstance(value, str):
@@ -167,7 +201,20 @@ class SectionBase:
         if isinstance(default, tuple):
             if isinstance(value, str) or not isinstance(value, list | tuple):
                 raise ParameterError(f"{key} = {value!r} must be a list")
-            return tuple(tuple(v) if isinstance(v, list) else v for v in value)
+            out = tuple(tuple(v) if isinstance(v, list) else v for v in value)
+            width = m.get("row_length")
+            if width is not None:
+                for row in out:
+                    ok = isinstance(row, tuple) and len(row) == width and all(
+                        isinstance(v, int | float) and not isinstance(v, bool)
+                        and math.isfinite(v) for v in row
+                    )
+                    if not ok:
+                        raise ParameterError(
+                            f"{key}: entry {list(row) if isinstance(row, tuple) else row!r} "
+                            f"must be a list of {width} finite numbers {m['doc_row']}"
+                        )
+            return out
         return value
 
     @classmethod
@@ -197,21 +244,23 @@ class Geometry(SectionBase):
     section: ClassVar[str] = "geometry"
     length: float = param(
         30.0, "mm", "specimen length (cantilever: L; DCB/ENF/MMB: total length 2L)",
-        low=0, low_open=True, typical=(1e-2, 1e4),
+        low=0, low_open=True, typical=(0.5, 1e5),
     )
     height: float = param(
         1.0, "mm", "cantilever depth h (cantilever only)", low=0, low_open=True,
-        typical=(1e-3, 1e3),
+        typical=(0.05, 1e4),
     )
     half_height: float = param(
         1.0, "mm", "arm thickness h, half the specimen height (DCB/ENF/MMB)",
-        low=0, low_open=True, typical=(1e-3, 1e3),
+        low=0, low_open=True, typical=(0.05, 1e4),
     )
     thickness: float = param(
-        1.0, "mm", "out-of-plane thickness B", low=0, low_open=True, typical=(1e-3, 1e4)
+        1.0, "mm", "out-of-plane thickness B", low=0, low_open=True, typical=(0.05, 1e5)
     )
-    a0: float = param(9.0, "mm", "pre-crack length a0", low=0, typical=(1e-3, 1e4))
-    lever_c: float = param(13.1, "mm", "MMB lever length c", low=0, low_open=True)
+    a0: float = param(9.0, "mm", "pre-crack length a0", low=0, typical=(0.05, 1e5))
+    lever_c: float = param(
+        13.1, "mm", "MMB lever length c", low=0, low_open=True, typical=(0.05, 1e5)
+    )
 
 
 @dataclass(frozen=True)
@@ -219,11 +268,13 @@ class Material(SectionBase):
     """Linear elastic bulk material."""
 
     section: ClassVar[str] = "material"
-    E: float = param(3.0e5, "MPa", "Young's modulus", low=0, low_open=True, typical=(1.0, 2.0e6))
+    E: float = param(
+        3.0e5, "MPa", "Young's modulus", low=0, low_open=True, typical=(500.0, 1.5e6)
+    )
     nu: float = param(0.3, "-", "Poisson's ratio", low=0.0, high=0.5, high_open=True)
     density: float = param(
         7.8e-3, "g/mm^3", "mass density (7.8e-3 g/mm^3 = 7800 kg/m^3)", low=0,
-        low_open=True, typical=(1e-5, 1e-1),
+        low_open=True, typical=(1e-5, 3e-2),
     )
     plane: str = param("stress", "-", "2D idealisation", choices=("stress", "strain"))
 
@@ -240,8 +291,10 @@ class MeshParams(SectionBase):
         "rectangles cut by a diagonal; file: a gmsh .msh given by mesh.file",
         choices=("rect", "skew", "triangle", "file"),
     )
-    dx: float = param(0.25, "mm", "sub-block width", low=0, low_open=True)
-    dy: float = param(0.125, "mm", "sub-block height", low=0, low_open=True)
+    dx: float = param(0.25, "mm", "sub-block width", low=0, low_open=True, typical=(1e-3, 1e4))
+    dy: float = param(
+        0.125, "mm", "sub-block height", low=0, low_open=True, typical=(1e-3, 1e4)
+    )
     file: str = param("", "-", "path of a gmsh .msh file (mesh.type = file)")
     distortion: float = param(
         0.0, "-", "random perturbation of interior nodes, as a fraction of the cell size",
@@ -301,10 +354,18 @@ class Cohesive(SectionBase):
     """Cohesive springs of the potential-fracture region (paper Secs. 4–5)."""
 
     section: ClassVar[str] = "cohesive"
-    sigma_c: float = param(70.0, "MPa", "normal cohesive strength σc", low=0, low_open=True)
-    tau_c: float = param(200.0, "MPa", "shear cohesive strength τc", low=0, low_open=True)
-    G_Ic: float = param(0.26, "N/mm", "mode-I fracture energy", low=0, low_open=True)
-    G_IIc: float = param(1.002, "N/mm", "mode-II fracture energy", low=0, low_open=True)
+    sigma_c: float = param(
+        70.0, "MPa", "normal cohesive strength σc", low=0, low_open=True, typical=(0.1, 1e4)
+    )
+    tau_c: float = param(
+        200.0, "MPa", "shear cohesive strength τc", low=0, low_open=True, typical=(0.1, 1e4)
+    )
+    G_Ic: float = param(
+        0.26, "N/mm", "mode-I fracture energy", low=0, low_open=True, typical=(1e-3, 100.0)
+    )
+    G_IIc: float = param(
+        1.002, "N/mm", "mode-II fracture energy", low=0, low_open=True, typical=(1e-3, 100.0)
+    )
     criterion: str = param(
         "quadratic", "-", "mixed-mode failure criterion (power 2 or 1)",
         choices=("quadratic", "linear"),
@@ -315,10 +376,12 @@ class Cohesive(SectionBase):
         choices=("midpoint", "vertex"),
     )
     normal_stiffness: float = param(
-        0.0, "N/mm^3", "initial normal stiffness per area K_n0; 0: Eq. 32, E / dy", low=0.0
+        0.0, "N/mm^3", "initial normal stiffness per area K_n0; 0: Eq. 32, E / dy", low=0.0,
+        typical=(1.0, 1e11),
     )
     shear_stiffness: float = param(
-        0.0, "N/mm^3", "initial shear stiffness per area K_s0; 0: Eq. 32, G / dy", low=0.0
+        0.0, "N/mm^3", "initial shear stiffness per area K_s0; 0: Eq. 32, G / dy", low=0.0,
+        typical=(1.0, 1e11),
     )
 
 
@@ -348,10 +411,12 @@ class Loading(SectionBase):
         0.0, "ms", "dynamic runs: time over which loads ramp linearly to full value", low=0
     )
     gravity: float = param(
-        -9.81e-3, "mm/ms^2", "gravity in y, applied when effects.gravity is on (-9.81e-3)"
+        -9.81e-3, "mm/ms^2", "gravity in y, applied when effects.gravity is on (-9.81e-3)",
+        typical=(1e-4, 1.0),
     )
     point_loads: tuple[Any, ...] = param(
-        (), "N", "extra point loads as a list of [x, y, Fx, Fy] (x, y in mm; F in N)"
+        (), "N", "extra point loads as a list of [x, y, Fx, Fy] (x, y in mm; F in N)",
+        row_length=4, doc_row="[x, y, Fx, Fy] (mm, mm, N, N)",
     )
     rate: float = param(1.0e-3, "mm/ms", "displacement loading rate", low=0, low_open=True)
     max_delta: float = param(1.5, "mm", "final load-point quantity Δ", low=0, low_open=True)
@@ -432,6 +497,10 @@ class Output(SectionBase):
     deflection_points: int = param(
         121, "-", "cantilever: number of mid-plane points in deflection.csv", low=2
     )
+    checkpoint_every: int = param(
+        10, "-", "write a restart checkpoint (checkpoint.*.npz) every N accepted steps, for "
+        "cdbbm run --resume DIR; 0: never", low=0,
+    )
 
 
 @dataclass(frozen=True)
@@ -455,7 +524,7 @@ class FEMSettings(SectionBase):
     max_cuts: int = param(12, "-", "step cuts allowed per step before the run stops", low=0)
     interface_stiffness: float = param(
         0.0, "N/mm^3", "initial cohesive stiffness per area K0; 0 means Eq. 32 (E / dy)",
-        low=0.0,
+        low=0.0, typical=(1.0, 1e11),
     )
 
 

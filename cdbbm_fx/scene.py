@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .params import (
     SECTIONS,
     Bonding,
@@ -50,6 +52,7 @@ __all__ = [
     "SceneError",
     "create_scene",
     "load_scene_file",
+    "msh_physical_groups",
     "parse_overrides",
 ]
 
@@ -284,6 +287,7 @@ class Scene:
         }
 
     def _check_consistency(self) -> None:
+        """Checks across parameters, all before any mesh is built (issue #7)."""
         g, m = self.geometry, self.mesh
         if self.case == "cantilever":
             span, depth = g.length, g.height
@@ -292,20 +296,24 @@ class Scene:
             if not g.a0 < g.length:
                 raise SceneError(
                     f"geometry.a0 = {g.a0:g} must be shorter than geometry.length = "
-                    f"{g.length:g} [mm]"
+                    f"{g.length:g} [mm]: allowed 0 ≤ a0 < {g.length:g}"
                 )
         if m.type != "file":
             if m.dx > span:
                 raise SceneError(f"mesh.dx = {m.dx:g} is larger than the specimen length "
-                                 f"{span:g} [mm]")
+                                 f"{span:g} [mm]: allowed 0 < dx ≤ {span:g}")
             if m.dy > depth:
                 raise SceneError(f"mesh.dy = {m.dy:g} is larger than the specimen depth "
-                                 f"{depth:g} [mm]")
+                                 f"{depth:g} [mm]: allowed 0 < dy ≤ {depth:g}")
+            if self.case != "cantilever":
+                self._check_specimen_mesh()
         elif not self.mesh.file:
             raise SceneError("mesh.type = 'file' needs mesh.file = path of a gmsh .msh file")
         elif not self.mesh_file().is_file():
             raise SceneError(f"mesh.file = {self.mesh.file!r}: no such file "
                              f"({self.mesh_file()})")
+        else:
+            self._check_file_regions()
         if self.effects.cohesive and self.case == "cantilever":
             raise SceneError("effects.cohesive is not available for the cantilever case")
         if self.effects.contact and self.case in ("cantilever", "dcb"):
@@ -313,6 +321,84 @@ class Scene:
                 f"effects.contact is not available for the {self.case} case yet "
                 "(contact on crack faces is issue #4)"
             )
+        s = self.solver
+        if self.effects.inertia and s.dt > s.t_end:
+            raise SceneError(f"solver.dt = {s.dt:g} is larger than solver.t_end = {s.t_end:g}"
+                             f" [ms]: allowed 0 < dt ≤ {s.t_end:g}")
+
+    def _check_specimen_mesh(self) -> None:
+        """Built-in DCB/ENF/MMB mesh: mesh type, rows, and a non-empty D-domain."""
+        g, m = self.geometry, self.mesh
+        if m.type not in ("rect", "triangle"):
+            raise SceneError(
+                f"mesh.type = {m.type!r} is not available for the {self.case} specimen: "
+                "choose one of rect, triangle (mesh.distortion perturbs either)"
+            )
+        rows = max(2, round(2.0 * g.half_height / m.dy))
+        if rows % 2:
+            raise SceneError(
+                f"mesh.dy = {m.dy:g}: the specimen height 2h = {2 * g.half_height:g} mm must "
+                f"hold an even number of sub-block rows (got {rows}) so that the crack plane "
+                "y = 0 is a row boundary"
+            )
+        if self.effects.cohesive:
+            nx = max(1, round(g.length / m.dx))
+            mid = (np.arange(nx) + 0.5) * (g.length / nx)
+            if not np.any(mid >= g.a0):
+                raise SceneError(
+                    f"effects.cohesive = true but the potential-fracture region is empty: no "
+                    f"crack-plane interface lies beyond geometry.a0 = {g.a0:g} mm with "
+                    f"mesh.dx = {m.dx:g} (allowed a0 < {mid[-1]:g} mm)"
+                )
+
+    def _check_file_regions(self) -> None:
+        """User mesh: the tags named by ``regions.*`` exist, and D is not empty."""
+        r = self.regions
+        if self.effects.cohesive and r.fracture < 0 and r.fracture_facets < 0:
+            raise SceneError(
+                "effects.cohesive = true but the potential-fracture region is empty: set "
+                "regions.fracture (cell tag of D) or regions.fracture_facets (facet tag of "
+                "a crack path), allowed ≥ 0"
+            )
+        groups = msh_physical_groups(self.mesh_file())
+        if groups is None:  # gmsh not importable here: the mesh reader checks later
+            return
+        wanted = [("fixed", 1, r.fixed), ("loaded", 1, r.loaded), ("continuum", 2, r.continuum),
+                  ("fracture", 2, r.fracture), ("fracture_facets", 1, r.fracture_facets),
+                  ("precrack", 1, r.precrack)]
+        if self.case != "cantilever":
+            wanted = wanted[2:]  # built-in specimens load points, not tagged boundaries
+        for name, dim, tag in wanted:
+            if tag >= 0 and (dim, tag) not in groups:
+                kind = "facet" if dim == 1 else "cell"
+                present = sorted(t for d, t in groups if d == dim)
+                raise SceneError(
+                    f"regions.{name} = {tag}: no {kind} physical group with this tag in "
+                    f"mesh.file {self.mesh.file!r}; allowed: one of {present} or -1 (none)"
+                )
+
+
+def msh_physical_groups(path: Path) -> set[tuple[int, int]] | None:
+    """The ``(dim, tag)`` physical groups of a gmsh file, read with gmsh without meshing.
+
+    Returns None when gmsh cannot be imported, or is already initialized by the caller
+    (its current model is left alone); the mesh reader then checks the tags itself.
+    """
+    try:
+        import gmsh
+    except ImportError:
+        return None
+    if gmsh.isInitialized():
+        return None
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        return {(int(d), int(t)) for d, t in gmsh.model.getPhysicalGroups()}
+    except Exception as err:  # gmsh raises a bare Exception on unreadable files
+        raise SceneError(f"mesh.file = {str(path)!r} cannot be read by gmsh: {err}") from err
+    finally:
+        gmsh.finalize()
 
 
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
