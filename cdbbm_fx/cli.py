@@ -173,7 +173,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     with warnings.catch_warnings():
         warnings.simplefilter("always", ParameterWarning)
-        warnings.formatwarning = lambda m, c, f, n, line=None: f"cdbbm: warning: {m}\n"
+        # restored on leaving the block (formatwarning would not be)
+        warnings.showwarning = lambda message, *args, **kwargs: print(
+            f"cdbbm: warning: {message}", file=sys.stderr
+        )
         try:
             if args.command == "cases":
                 print(_cases_table(args.json))

@@ -37,8 +37,9 @@ def check_cdbbm_scene(scene: Scene) -> None:
                   else f"K0 = {mod_name}/mesh.dy = {k0:g} N/mm^3 (Eq. 32)")
         bound = math.sqrt(2.0 * k0 * energy)
         if not strength < bound:
+            where = "" if scene.source == "built-in" else f"scene file {scene.source}: "
             raise SceneError(
-                f"cohesive.{strength_name} = {strength:g} MPa is out of range for the bilinear "
+                f"{where}cohesive.{strength_name} = {strength:g} MPa is out of range for the bilinear "
                 f"law: allowed {strength_name} < sqrt(2·K0·{energy_name}) = {bound:.4g} MPa with "
                 f"{source} and cohesive.{energy_name} = {energy:g} N/mm (raise "
                 f"cohesive.{k_name} or cohesive.{energy_name})"
