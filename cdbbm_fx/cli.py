@@ -5,6 +5,7 @@
 
     cdbbm cases [--json]
     cdbbm run CASE|SCENE.toml [--method cdbbm|fem] [--set KEY=VALUE]... [--out DIR]
+              [--resume DIR]
     cdbbm verify [CASE...] [--quick] [--out DIR]
     cdbbm --version
 
@@ -91,6 +92,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, default=None,
                    help="output folder (default: out/<case>)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--resume", type=Path, default=None, metavar="DIR",
+                   help="continue the interrupted run in DIR from its last checkpoint "
+                   "(same case and --set values; output goes to DIR)")
     v = sub.add_parser("verify", help="verification report", formatter_class=fmt)
     v.add_argument("cases", nargs="*", help="cases to verify (default: all runnable)")
     v.add_argument("--quick", action="store_true", help="coarse profile (CI, first use)")
@@ -110,6 +114,14 @@ def _run(args: argparse.Namespace) -> int:
 
     scene = create_scene(args.case, args.overrides)  # validates before any mesh is built
     out = args.out if args.out is not None else Path("out") / Path(str(args.case)).stem
+    if args.resume is not None:
+        if args.out is not None and args.out.resolve() != args.resume.resolve():
+            raise ParameterError(f"--resume {args.resume} writes into that folder: drop "
+                                 f"--out {args.out}")
+        if args.method == "fem":
+            raise ParameterError("--resume is not supported by --method fem: the reference "
+                                 "FE path follower keeps no checkpoint; rerun the case")
+        out = args.resume
     comm = MPI.COMM_WORLD
     if args.method == "fem":
         try:
@@ -123,7 +135,10 @@ def _run(args: argparse.Namespace) -> int:
         from .model import CDBBMModel
 
         model = CDBBMModel(scene, comm)
-    result = model.run(out, progress=not args.quiet)
+    if args.resume is not None:
+        result = model.run(out, progress=not args.quiet, resume=True)
+    else:
+        result = model.run(out, progress=not args.quiet)
     if comm.rank == 0:
         s = result.summary
         print(f"{s['case']} ({s['method']}, {s['sub_blocks']} sub-blocks, {comm.size} rank(s)):"

@@ -105,6 +105,10 @@ class QuasiStaticCrackStepper:
         self.fallbacks = 0
         self.monotone = False
         self.solver: ReusedFactorSolver | None = None
+        # checkpoints: where the last accepted step left the loop, and a state to resume
+        self.position: tuple[int, float, int, int] | None = None
+        self._last: CrackStepState | None = None
+        self._resume: dict[str, Any] | None = None
 
     def run(self, on_step: Callable[[CrackStepState], None]) -> CrackStepState | None:
         """Step through :attr:`times`, calling ``on_step`` after every accepted step."""
@@ -114,14 +118,19 @@ class QuasiStaticCrackStepper:
         b, x = sys_.create_vector(), sys_.create_vector()
         self._work = (sys_.create_vector(), sys_.create_vector(), sys_.create_vector(),
                       sys_.create_vector())
+        coh.reset_trial()  # a resumed run: back to its committed stiffness (no-op otherwise)
         A = base.duplicate(copy=True)
         solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
                                     lu_package=self.lu_package)
         self.solver = solver
         t_done, step, last = 0.0, 0, None
+        first, first_cuts = 0, 0
+        if self._resume is not None:
+            first, t_done, step, first_cuts = self._start_from_checkpoint(x)
         try:
-            for t_target in self.times:
-                cuts = 0
+            for index in range(first, self.num_steps):
+                t_target = self.times[index]
+                cuts = first_cuts if index == first else 0
                 while t_done < t_target * (1 - 1e-12):
                     span = (t_target - t_done) / 2**cuts
                     t_new = t_done + span
@@ -146,6 +155,7 @@ class QuasiStaticCrackStepper:
                         with x.localForm() as loc:
                             unknowns = np.array(loc.array, copy=True)
                         last = CrackStepState(step, t_new, unknowns, its, cuts)
+                        self.position, self._last = (index, t_new, step, cuts), last
                         on_step(last)
                         cuts = max(0, cuts - 1)  # let the step grow back after a cut
                         continue
@@ -164,6 +174,41 @@ class QuasiStaticCrackStepper:
             for obj in (solver, base, A, b, x, *self._work):
                 obj.destroy()
         return last
+
+    # -- checkpoints (cdbbm_fx.checkpoint) ----------------------------------------------
+    def state_dict(self) -> dict[str, npt.NDArray[Any]]:
+        """Loop position of the last accepted step, its unknowns and the counters."""
+        if self.position is None or self._last is None:
+            raise RuntimeError("no accepted step to checkpoint yet")
+        index, t_done, step, cuts = self.position
+        return {
+            "position": np.array([index, step, cuts], dtype=np.int64),
+            "time": np.array(t_done),
+            "unknowns": self._last.unknowns.copy(),
+            "counters": np.array([self.total_iterations, self.total_cuts, self.fallbacks],
+                                 dtype=np.int64),
+        }
+
+    def load_state_dict(self, state: Any) -> None:
+        """Continue from :meth:`state_dict` on the next :meth:`run`."""
+        self._resume = {k: np.array(v) for k, v in state.items()}
+
+    def _start_from_checkpoint(self, x: Any) -> tuple[int, float, int, int]:
+        r = self._resume
+        assert r is not None
+        index, step, cuts = (int(v) for v in r["position"])
+        self.total_iterations, self.total_cuts, self.fallbacks = (int(v) for v in r["counters"])
+        with x.localForm() as loc:
+            if loc.array.shape != r["unknowns"].shape:
+                raise ValueError(f"checkpoint holds {r['unknowns'].size} local unknowns, this "
+                                 f"rank has {loc.array.size}")
+            loc.array[:] = r["unknowns"]
+        x.copy(self._work[3])  # the committed solution
+        t_done = float(r["time"])
+        self.position = (index, t_done, step, cuts)
+        self._resume = None
+        # the loop lets a cut step grow back by one halving after every accepted step
+        return index, t_done, step, max(0, cuts - 1)
 
     def _restore(self, x: Any) -> None:
         """Reset ``x`` to the last committed solution (after a failed attempt)."""

@@ -25,6 +25,7 @@ from .crack_growth import CrackStepState, QuasiStaticCrackStepper
 from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
+from .restart import Restart as _Restart
 from .scene import Scene, SceneError
 from .specimens import FractureSpecimen, create_dcb
 from .stepping import DDAStepper, StepState, solve_static
@@ -218,15 +219,20 @@ class CDBBMModel:
         return ends[0], ends[1]
 
     # -- run --------------------------------------------------------------------------------
-    def run(self, out_dir: Path | None = None, *, progress: bool = False) -> RunResult:
+    def run(
+        self, out_dir: Path | None = None, *, progress: bool = False, resume: bool = False
+    ) -> RunResult:
         """Run the scene; write ``history.csv``, ``summary.json`` (and ``deflection.csv``).
 
         Rows are streamed as steps are accepted; SIGINT/SIGTERM stop the run with
-        ``status: "interrupted"`` and every completed step on disk.
+        ``status: "interrupted"`` and every completed step on disk. Stepped runs write a
+        restart checkpoint every ``output.checkpoint_every`` steps (:mod:`.checkpoint`).
 
         Args:
             out_dir: Output folder (created); None writes nothing.
             progress: Print a line per step with an ETA on rank 0 (stepped runs).
+            resume: Continue the checkpointed run in ``out_dir`` (same scene, same number
+                of ranks): its history up to the checkpoint is kept, later rows are redone.
 
         Returns:
             The run's summary, history and deflection line.
@@ -237,14 +243,16 @@ class CDBBMModel:
         if out_dir is not None and rank0:
             out_dir.mkdir(parents=True, exist_ok=True)
         plan = _FracturePlan(self) if self.specimen is not None else _BeamPlan(self)
+        restart = _Restart(self, plan, out_dir, resume)  # checks a resume before writing
         writer = HistoryWriter(
             out_dir / "history.csv" if (out_dir is not None and rank0) else None, plan.columns
         )
         summary = self._summary_head()
         summary["status"] = "running"
+        result = RunResult(summary)
+        restart.begin(result, writer)
         if out_dir is not None and rank0:
             write_json_atomic(out_dir / "summary.json", summary)
-        result = RunResult(summary)
         fields = None
         if out_dir is not None and scene.output.fields:
             from .fields import FieldWriter
@@ -263,9 +271,11 @@ class CDBBMModel:
                 writer.append(row)
                 if fields is not None:
                     fields.write(state.unknowns, state.time)
+            restart.on_step(state.step, result)
             if progress and rank0 and plan.num_steps > 1:
                 elapsed = time.perf_counter() - t_start
-                eta = elapsed / state.step * max(0, plan.num_steps - state.step)
+                done = max(1, state.step - restart.step)  # steps of this session
+                eta = elapsed / done * max(0, plan.num_steps - state.step)
                 print(f"  step {state.step}/{plan.num_steps} t={state.time:.4g} ms "
                       f"delta={row['delta']:.6g} mm load={row['load']:.5g} N  "
                       f"ETA {eta:.1f} s", flush=True)
@@ -374,6 +384,22 @@ class _PlanBase:
 
     def __init__(self, model: CDBBMModel) -> None:
         self.model = model
+        self.stepper: Any = None
+        #: set by a resume: called once the stepper exists, before the first step
+        self.restore: Callable[[], None] | None = None
+
+    def parts(self) -> dict[str, Any]:
+        """The stateful parts of a checkpoint (the stepper and every term with state);
+        ``{}`` for a run of one solve.
+        """
+        if self.stepper is None:
+            return {}
+        terms = {t.name: t for t in self.model.terms if hasattr(t, "state_dict")}
+        return {"stepper": self.stepper, **terms}
+
+    def _start(self) -> None:
+        if self.restore is not None:
+            self.restore()
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         raise NotImplementedError
@@ -403,6 +429,8 @@ class _BeamPlan(_PlanBase):
                 prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
             )
             self.num_steps = stepper.num_steps
+            self.stepper = stepper
+            self._start()
             stepper.run(on_step)
         else:
             on_step(solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
@@ -454,8 +482,22 @@ class _FracturePlan(_PlanBase):
         self.num_steps = len(self.times)
         self.work = 0.0
         self.previous = (0.0, 0.0)  # (prescribed opening, load)
-        self.stepper: QuasiStaticCrackStepper | None = None
         self.max_residual = 0.0
+
+    def parts(self) -> dict[str, Any]:
+        """Stepper and stateful terms, plus this plan's work accumulator."""
+        return {**super().parts(), "plan": self} if self.stepper is not None else {}
+
+    def state_dict(self) -> dict[str, npt.NDArray[Any]]:
+        """Work accumulator W, the previous (opening, load) and the largest residual."""
+        return {"work": np.array(self.work), "previous": np.array(self.previous),
+                "max_residual": np.array(self.max_residual)}
+
+    def load_state_dict(self, state: Any) -> None:
+        """Restore :meth:`state_dict`."""
+        self.work = float(state["work"])
+        self.previous = (float(state["previous"][0]), float(state["previous"][1]))
+        self.max_residual = float(state["max_residual"])
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         m, s = self.model, self.model.scene.solver
@@ -470,6 +512,7 @@ class _FracturePlan(_PlanBase):
             prefix=s.petsc_prefix,
             lu_package=s.lu_package, timer=m.timer,
         )
+        self._start()
         self.stepper.run(on_step)
 
     def record(self, state: CrackStepState) -> dict[str, float]:

@@ -119,6 +119,22 @@ class DDAStepper:
         self.prefix = prefix
         self.lu_package = lu_package
         self.timer = timer
+        self._live: tuple[int, Any, Any, float] | None = None  # (n, a, v, W) for checkpoints
+        self._resume: dict[str, Any] | None = None
+
+    # -- checkpoints (cdbbm_fx.checkpoint) ----------------------------------------------
+    def state_dict(self) -> dict[str, npt.NDArray[Any]]:
+        """Step number, unknowns a, velocities v (after the dynamic ratio) and the work W."""
+        if self._live is None:
+            raise RuntimeError("no accepted step to checkpoint yet")
+        n, a, v, external = self._live
+        with a.localForm() as la, v.localForm() as lv:
+            return {"step": np.array(n, dtype=np.int64), "unknowns": np.array(la.array),
+                    "velocities": np.array(lv.array), "external_work": np.array(external)}
+
+    def load_state_dict(self, state: Any) -> None:
+        """Continue from :meth:`state_dict` on the next :meth:`run`."""
+        self._resume = {k: np.array(v) for k, v in state.items()}
 
     def run(self, on_step: Callable[[StepState], None]) -> StepState:
         """Step to the end time, calling ``on_step`` after every accepted step."""
@@ -137,10 +153,16 @@ class DDAStepper:
         )
         a, v, da = sys_.create_vector(), sys_.create_vector(), sys_.create_vector()
         f_old, f_new, rhs, work = (sys_.create_vector() for _ in range(4))
-        sys_.assemble_rhs(f_old, 0.0)
-        external = 0.0
+        first, external = 1, 0.0
+        if self._resume is not None:  # a resumed run: a_n, v_n and W from the checkpoint
+            r, self._resume = self._resume, None
+            for vec, key in ((a, "unknowns"), (v, "velocities")):
+                with vec.localForm() as loc:
+                    loc.array[:] = r[key]
+            first, external = int(r["step"]) + 1, float(r["external_work"])
+        sys_.assemble_rhs(f_old, (first - 1) * dt)
         state = None
-        for n in range(1, self.num_steps + 1):
+        for n in range(first, self.num_steps + 1):
             t = n * dt
             sys_.assemble_rhs(f_new, t)
             # rhs = f_{n+1} − K a_n + (2/Δt) M v_n
@@ -165,8 +187,11 @@ class DDAStepper:
             state = StepState(
                 n, t, unknowns, external, _quadratic(K, a, work), _quadratic(M, v, work)
             )
+            self._live = (n, a, v, external)
             on_step(state)
         for obj in (solver, K, M, A, a, v, da, f_old, f_new, rhs, work):
             obj.destroy()
-        assert state is not None
+        self._live = None
+        if state is None:
+            raise RuntimeError("the checkpoint is already at the end time: nothing to resume")
         return state

@@ -300,6 +300,41 @@ class CohesiveTerm(SpringTermBase):
         self._last_point: tuple[npt.NDArray[np.float64], ...] | None = None
         self._chord: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None = None
 
+    # -- checkpoints (cdbbm_fx.checkpoint) ----------------------------------------------
+    def state_dict(self) -> dict[str, npt.NDArray[Any]]:
+        """Committed histories, failed flags, damage and stiffness of this rank's springs."""
+        st = self.state
+        return {
+            "kappa_normal": st.kappa_normal.copy(),
+            "kappa_shear": st.kappa_shear.copy(),
+            "failed": st.failed.copy(),
+            "failure_energy": np.asarray(st.failure_energy).copy(),
+            "damage": self.damage.copy(),
+            "k_normal": np.asarray(self._committed_springs.k_normal).copy(),
+            "k_shear": np.asarray(self._committed_springs.k_shear).copy(),
+        }
+
+    def load_state_dict(self, state: Any) -> None:
+        """Restore :meth:`state_dict`; the stepper's :meth:`reset_trial` then applies the
+        committed stiffness (its base matrix is assembled with the initial one first).
+        """
+        n = self.springs.size
+        if state["failed"].shape != (n,):
+            raise ValueError(f"cohesive checkpoint holds {state['failed'].shape[0]} springs, "
+                             f"this rank has {n}")
+        self.state = CohesiveState(
+            state["kappa_normal"], state["kappa_shear"], state["failed"],
+            state["failure_energy"],
+        )
+        self.trial = self.state.copy()
+        self.damage = np.array(state["damage"], dtype=np.float64)
+        self._committed_springs = self.initial._replace(
+            k_normal=np.array(state["k_normal"]), k_shear=np.array(state["k_shear"])
+        )
+        self.springs = self.initial  # until reset_trial: the base matrix holds K_0
+        self._entries = None
+        self._reset_flips()
+
     # -- matrices -------------------------------------------------------------------------
     def add_matrix_change(self, A: Any, reference: SpringSet) -> None:
         """Add (current − reference) spring matrices to ``A`` (same sparsity pattern)."""
