@@ -389,8 +389,9 @@ class _PlanBase:
         self.restore: Callable[[], None] | None = None
 
     def parts(self) -> dict[str, Any]:
-        """The stateful parts of a checkpoint (the stepper and every term with state);
-        ``{}`` for a run of one solve.
+        """The stateful parts of a checkpoint: the stepper and every term with state.
+
+        ``{}`` for a run of one solve (nothing to resume).
         """
         if self.stepper is None:
             return {}

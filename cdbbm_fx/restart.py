@@ -88,8 +88,9 @@ class Restart:
         self.step = int(header["step"])
 
     def identity(self) -> dict[str, Any]:
-        """What a resumed run must share with the checkpointed one (``output.*`` may
-        change).
+        """What a resumed run must share with the checkpointed one.
+
+        Everything but ``output.*`` (e.g. ``output.checkpoint_every``), which may change.
         """
         params = {k: v for k, v in self.model.scene.parameters().items()
                   if not k.startswith("output.")}

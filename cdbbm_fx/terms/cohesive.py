@@ -315,8 +315,10 @@ class CohesiveTerm(SpringTermBase):
         }
 
     def load_state_dict(self, state: Any) -> None:
-        """Restore :meth:`state_dict`; the stepper's :meth:`reset_trial` then applies the
-        committed stiffness (its base matrix is assembled with the initial one first).
+        """Restore :meth:`state_dict`.
+
+        The stepper's :meth:`reset_trial` then applies the committed stiffness: its base
+        matrix is assembled with the initial one first, as in a fresh run.
         """
         n = self.springs.size
         if state["failed"].shape != (n,):

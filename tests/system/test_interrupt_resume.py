@@ -94,8 +94,10 @@ def _assert_same_curve(rows, reference_rows, *, prefix=False):
     return worst
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, pytest.param(signal.SIGTERM, marks=pytest.mark.slow)],
-                         ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    "sig", [signal.SIGINT, pytest.param(signal.SIGTERM, marks=pytest.mark.slow)],
+    ids=["SIGINT", "SIGTERM"],
+)
 def test_interrupted_run_keeps_a_prefix_and_resumes_identically(tmp_path, reference, sig):
     header, ref = reference
     out = tmp_path / "run"
