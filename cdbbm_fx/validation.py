@@ -41,6 +41,6 @@ def check_cdbbm_scene(scene: Scene) -> None:
             raise SceneError(
                 f"{where}cohesive.{strength_name} = {strength:g} MPa is out of range for the "
                 f"bilinear law: allowed {strength_name} < sqrt(2·K0·{energy_name}) = "
-                f"{bound:.4g} MPa with {source} and cohesive.{energy_name} = {energy:g} N/mm (raise "
-                f"cohesive.{k_name} or cohesive.{energy_name})"
+                f"{bound:.4g} MPa with {source} and cohesive.{energy_name} = {energy:g} N/mm "
+                f"(raise cohesive.{k_name} or cohesive.{energy_name})"
             )
