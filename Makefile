@@ -4,6 +4,8 @@
 #   make report     the main job: the verification report into report/ (quick profile)
 #   make test       the default test suite (serial, then the MPI-marked tests on 2 ranks)
 #   make test-slow  the slow tests too
+#   make stability  the whole stability suite (tests/stability, slow cases too) and its
+#                   table case x method (report/stability.md)
 #   make benchmark  wall time of the default DCB and its split (prints figures)
 #   make lint       ruff + mypy
 SHELL := /bin/bash
@@ -15,7 +17,7 @@ REPORT_DIR ?= report
 PYTEST_ARGS ?=
 STAMP := $(VENV)/.installed-$(shell echo "$(EXTRAS)" | tr ',' '-')
 
-.PHONY: venv report test test-slow benchmark lint clean
+.PHONY: venv report test test-slow stability benchmark lint clean
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml tools/find_python.sh
@@ -39,6 +41,13 @@ test: venv
 
 test-slow: venv
 	$(PY) -m pytest -m slow $(PYTEST_ARGS)
+
+STABILITY_RECORDS ?= $(REPORT_DIR)/stability.jsonl
+stability: venv
+	@mkdir -p $(REPORT_DIR); rm -f $(STABILITY_RECORDS); \
+	STABILITY_REPORT=$(abspath $(STABILITY_RECORDS)) $(PY) -m pytest tests/stability -m stability \
+	  -q -p no:cacheprovider $(PYTEST_ARGS); status=$$?; \
+	$(PY) tests/stability/table.py $(STABILITY_RECORDS) $(REPORT_DIR)/stability.md; exit $$status
 
 benchmark: venv
 	$(PY) benchmarks/dcb.py

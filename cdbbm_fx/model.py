@@ -22,6 +22,7 @@ from ._compat import import_dolfinx, versions
 from ._mpi import allreduce_array
 from .context import SubBlockContext, create_context
 from .crack_growth import CrackStepState, QuasiStaticCrackStepper
+from .guards import StepGuard
 from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
@@ -265,6 +266,7 @@ class CDBBMModel:
             bad = [k for k, v in row.items() if not math.isfinite(float(v))]
             if bad:
                 raise FloatingPointError(f"step {state.step}: non-finite {', '.join(bad)}")
+            plan.guard.check(state.step, state.time, row)  # stop with a diagnosis
             result.history.append(row)
             result.unknowns = state.unknowns
             if state.step % scene.output.every == 0:
@@ -387,6 +389,9 @@ class _PlanBase:
         self.stepper: Any = None
         #: set by a resume: called once the stepper exists, before the first step
         self.restore: Callable[[], None] | None = None
+        spec = model.specimen
+        self.guard = StepGuard(spec.cohesive if spec is not None else None, model.comm,
+                               energy=spec is not None and not model.scene.effects.inertia)
 
     def parts(self) -> dict[str, Any]:
         """The stateful parts of a checkpoint: the stepper and every term with state.
@@ -396,7 +401,7 @@ class _PlanBase:
         if self.stepper is None:
             return {}
         terms = {t.name: t for t in self.model.terms if hasattr(t, "state_dict")}
-        return {"stepper": self.stepper, **terms}
+        return {"stepper": self.stepper, "guard": self.guard, **terms}
 
     def _start(self) -> None:
         if self.restore is not None:
@@ -580,6 +585,7 @@ class _FracturePlan(_PlanBase):
                 "the slope dD/da on the propagation branch over G_Ic·B",
             }
             summary["max_energy_residual"] = self.max_residual
+            summary["energy_bound_ratio"] = self.guard.max_ratio
         if self.stepper is not None:
             summary["nonlinear_iterations"] = self.stepper.total_iterations
             summary["step_cuts"] = self.stepper.total_cuts
