@@ -8,11 +8,14 @@ wrong curve through:
 - *finite*: every history value is finite;
 - *damage never decreases* and the histories κ_n, κ_s never decrease (per spring);
 - *no spring heals*: a failed spring stays failed;
-- *energy balance* (quasi-static fracture runs): ``|W − U − D| ≤ 2 B_n + 1e-6 W`` with
-  ``B_n = Σ_k ½ |ΔP_k| |Δδ_k|``, the trapezoidal rule's error bound for the external work
-  ``W = ∫ P dδ`` over steps where P is monotone. The factor 2 leaves room for steps in which
-  P is not monotone (a spring failing inside a step); the stability suite asserts the
-  bound itself (factor 1). Measured on the coarse DCB: residual ≈ 0.66 B_n.
+- *energy balance* (quasi-static fracture runs): after step n,
+  ``−2 B_n ≤ W − U − D ≤ 2 B_n + S_n`` with ``B_n = Σ_k ½ |ΔP_k| |Δδ_k|``, the trapezoidal
+  rule's error bound for the work ``W = ∫ P dδ`` (exact where P is monotone over each
+  step), and ``S_n = Σ_k s_k`` the secant releases of :func:`step_energy_bounds`: a
+  quasi-static step cannot follow an unstable crack jump, whose released energy (kinetic
+  in a dynamic run) leaves the balance, so only a loss may exceed the quadrature bound,
+  and only by what the load drops can free. The factor 2 leaves room for steps over which
+  P is not monotone; the stability suite asserts factor 1. Plus ``1e-6 W`` for round-off.
 
 The checks are vectorised over the springs and cost nothing next to a solve.
 """
@@ -25,10 +28,25 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ENERGY_MARGIN", "StabilityError", "StepGuard"]
+__all__ = ["ENERGY_MARGIN", "StabilityError", "StepGuard", "step_energy_bounds"]
 
 #: Factor on the trapezoidal error bound of the energy check (see the module docstring).
 ENERGY_MARGIN = 2.0
+
+
+def step_energy_bounds(p0: float, d0: float, p1: float, d1: float) -> tuple[float, float]:
+    """Bounds of the change of ``W − U − D`` over a step from ``(d0, p0)`` to ``(d1, p1)``.
+
+    Returns:
+        ``(trapezoid, release)`` [N·mm]: ``½ |p1 − p0| |d1 − d0|``, the trapezoidal rule's
+        error bound for ``∫ P dδ`` on a step where P is monotone; and the secant release
+        ``½ max(0, p0 d1/d0 − p1) d1``, the elastic energy freed when the load falls below
+        the current secant line (springs unload to the origin): what an unstable crack
+        jump, which a quasi-static step cannot follow, loses at most.
+    """
+    trapezoid = 0.5 * abs(p1 - p0) * abs(d1 - d0)
+    release = 0.5 * max(0.0, p0 * d1 / d0 - p1) * abs(d1) if d0 != 0.0 else 0.0
+    return trapezoid, release
 
 
 class StabilityError(RuntimeError):
@@ -49,9 +67,12 @@ class StepGuard:
         self.cohesive = cohesive
         self.comm = comm
         self.energy = energy
-        self.bound = 0.0
+        self.trapezoid = 0.0  # Σ b_k
+        self.release = 0.0  # Σ s_k
         self.previous: tuple[float, float] = (0.0, 0.0)
-        self.max_ratio = 0.0  # largest |W − U − D| / B_n seen
+        self.residual = 0.0
+        self.max_ratio = 0.0  # largest |W − U − D| / bound seen
+        self.unstable_release = 0.0  # Σ of residual growth beyond the trapezoidal bound
         self._last: dict[str, np.ndarray] | None = None
 
     def check(self, step: int, time: float, row: Mapping[str, float]) -> None:
@@ -95,31 +116,44 @@ class StepGuard:
 
     def _check_energy(self, where: str, row: Mapping[str, float]) -> None:
         load, delta = float(row["load"]), float(row["delta"])
-        p0, d0 = self.previous
-        self.bound += 0.5 * abs(load - p0) * abs(delta - d0)
-        self.previous = (load, delta)
         work = float(row["external_work"])
-        residual = abs(work - float(row["elastic_energy"]) - float(row["dissipated_energy"]))
-        if self.bound > 0.0:
-            self.max_ratio = max(self.max_ratio, residual / self.bound)
-        allowed = ENERGY_MARGIN * self.bound + 1e-6 * abs(work)
-        if residual > allowed:
+        residual = work - float(row["elastic_energy"]) - float(row["dissipated_energy"])
+        trapezoid, release = step_energy_bounds(*self.previous, load, delta)
+        self.unstable_release += max(0.0, residual - self.residual - trapezoid)
+        self.previous, self.residual = (load, delta), residual
+        self.trapezoid += trapezoid
+        self.release += release
+        low = ENERGY_MARGIN * self.trapezoid
+        high = low + self.release
+        if high > 0.0:
+            self.max_ratio = max(self.max_ratio, abs(residual) / high)
+        slack = 1e-6 * abs(work)  # round-off of a difference of energies
+        if residual < -(low + slack):
             raise StabilityError(
-                f"{where}: check 'energy balance' failed: |W − U − D| = {residual:.6g} N·mm "
-                f"exceeds {ENERGY_MARGIN:g} × the trapezoidal bound {self.bound:.6g} N·mm "
+                f"{where}: check 'energy balance' failed: W − U − D = {residual:.6g} N·mm "
+                f"(energy created) is below −{ENERGY_MARGIN:g} × the trapezoidal bound "
+                f"{self.trapezoid:.6g} N·mm (W = {work:.6g} N·mm)"
+            )
+        if residual > high + slack:
+            raise StabilityError(
+                f"{where}: check 'energy balance' failed: W − U − D = {residual:.6g} N·mm "
+                f"(energy lost) exceeds {ENERGY_MARGIN:g} × the trapezoidal bound "
+                f"{self.trapezoid:.6g} plus the secant release {self.release:.6g} N·mm "
                 f"(W = {work:.6g} N·mm)"
             )
 
     def state_dict(self) -> dict[str, np.ndarray]:
         """Checkpoint: the accumulated bound, the previous (P, δ) and the last spring state."""
-        out = {"bound": np.array([self.bound, *self.previous, self.max_ratio])}
+        out = {"bound": np.array([self.trapezoid, self.release, *self.previous,
+                                  self.max_ratio, self.residual, self.unstable_release])}
         for k, v in (self._last or {}).items():
             out[f"last_{k}"] = v
         return out
 
     def load_state_dict(self, state: Mapping[str, np.ndarray]) -> None:
         """Restore :meth:`state_dict`."""
-        self.bound, p, d, self.max_ratio = (float(v) for v in state["bound"])
+        (self.trapezoid, self.release, p, d, self.max_ratio, self.residual,
+         self.unstable_release) = (float(v) for v in state["bound"])
         self.previous = (p, d)
         last = {k[5:]: np.array(v) for k, v in state.items() if k.startswith("last_")}
         self._last = last or None

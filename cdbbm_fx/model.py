@@ -586,6 +586,7 @@ class _FracturePlan(_PlanBase):
             }
             summary["max_energy_residual"] = self.max_residual
             summary["energy_bound_ratio"] = self.guard.max_ratio
+            summary["unstable_release"] = self.guard.unstable_release
         if self.stepper is not None:
             summary["nonlinear_iterations"] = self.stepper.total_iterations
             summary["step_cuts"] = self.stepper.total_cuts

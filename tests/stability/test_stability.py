@@ -27,6 +27,7 @@ the records written to ``$STABILITY_REPORT``.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -38,6 +39,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from cdbbm_fx.guards import step_energy_bounds
 from cdbbm_fx.scene import SceneError, create_scene
 
 COARSE_DCB = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 30}
@@ -211,8 +213,8 @@ CASES: list[Case] = [
     Case("diagnosis: a spring heals (injected)", "cdbbm", "dcb", COARSE_DCB,
          fault="heal", diagnosis="check 'no spring heals' failed: 1 failed spring(s) became "
          "intact"),
-    Case("diagnosis: energy leaks (injected)", "cdbbm", "dcb", COARSE_DCB,
-         fault="leak", diagnosis="check 'energy balance' failed"),
+    Case("diagnosis: energy created (injected)", "cdbbm", "dcb", COARSE_DCB,
+         fault="create", diagnosis="(energy created) is below"),
     Case("diagnosis: displacement control at the ENF snap-back", "fem", "enf",
          {**COARSE_ENF_FEM, "fem.control": "displacement"},
          diagnosis="displacement control cannot pass a limit point"),
@@ -258,9 +260,9 @@ def _faults(model, fault):
                     coh.state.failed[np.flatnonzero(coh.state.failed)[0]] = False
 
         coh.commit = commit
-    elif fault == "leak":  # lose a third of the dissipated energy
+    elif fault == "create":  # count half as much dissipation again: energy from nowhere
         original_d = coh.dissipated_energy
-        coh.dissipated_energy = lambda: 0.67 * original_d()
+        coh.dissipated_energy = lambda: 1.5 * original_d()
 
 
 def _run(c: Case, out):
@@ -344,12 +346,27 @@ def _check(c: Case, scene, summary, history, recorder, figures):
         work, stored, dissipated = cols["external_work"], cols["elastic_energy"], cols[
             "dissipated_energy"]
         x = cols["lever_displacement"] if "lever_displacement" in cols else cols["delta"]
-        bound = np.cumsum(0.5 * np.abs(np.diff(np.r_[0.0, cols["load"]]))
-                          * np.abs(np.diff(np.r_[0.0, x])))
-        gap = np.abs(work - stored - dissipated)
-        figures["energy_residual"] = float(np.max(gap / np.maximum(np.abs(work), 1e-300)))
-        figures["energy_bound_ratio"] = float(np.max(gap / np.maximum(bound, 1e-300)))
-        assert np.all(gap <= bound + 1e-6 * np.abs(work)), "energy balance does not close"
+        residual = work - stored - dissipated
+        scale = float(np.max(np.abs(work)))
+        figures["energy_residual"] = float(np.max(np.abs(residual)) / scale)
+        # cdbbm_fx.guards with factor 1: no energy created beyond the trapezoidal bound of
+        # W, none lost beyond it plus the secant releases of crack jumps
+        p_prev = d_prev = r_prev = 0.0
+        trapezoids = releases = released = 0.0
+        for k in range(len(history)):
+            trapezoid, release = step_energy_bounds(p_prev, d_prev, cols["load"][k], x[k])
+            trapezoids += trapezoid
+            releases += release
+            released += max(0.0, residual[k] - r_prev - trapezoid)
+            slack = 1e-6 * abs(work[k])
+            assert residual[k] >= -(trapezoids + slack), ("energy created", k + 1,
+                                                          residual[k], trapezoids)
+            assert residual[k] <= trapezoids + releases + slack, (
+                "energy lost", k + 1, residual[k], trapezoids, releases)
+            p_prev, d_prev, r_prev = cols["load"][k], x[k], residual[k]
+        figures["energy_bound_ratio"] = float(
+            np.max(np.abs(residual)) / max(trapezoids + releases, 1e-300))
+        figures["unstable_release"] = released / scale
         # damage never decreases, no spring heals
         assert np.all(np.diff(dissipated) >= -1e-9 * np.max(dissipated)), "dissipation fell"
         failed = cols["failed_pairs" if c.method == "fem" else "failed_springs"]
@@ -357,7 +374,7 @@ def _check(c: Case, scene, summary, history, recorder, figures):
     if recorder is not None:
         snaps = recorder.snapshots
         assert len(snaps) == len(history)
-        for (d0, kn0, ks0, f0), (d1, kn1, ks1, f1) in zip(snaps, snaps[1:], strict=False):
+        for (d0, kn0, ks0, f0), (d1, kn1, ks1, f1) in itertools.pairwise(snaps):
             assert np.all(d1 >= d0), "damage decreased"
             assert np.all(kn1 >= kn0) and np.all(ks1 >= ks0), "an opening history decreased"
             assert not np.any(f0 & ~f1), "a spring healed"
