@@ -11,7 +11,8 @@
    once the interface dissipates (``fem.control = arc_length``, the default), with step
    cuts (:mod:`reference_fem.control`, :mod:`reference_fem.newton`);
 3. one history row per accepted step, streamed to ``DIR/history.csv``, and
-   ``DIR/summary.json`` at the end (also when the run stops early).
+   ``DIR/summary.json`` at the end (also when the run stops early; SIGINT/SIGTERM give
+   ``status: "interrupted"``).
 
 History columns: :data:`COLUMNS` (+ ``lever_displacement`` for the MMB). ``time`` is the
 pseudo-time ``delta / loading.rate`` (ms) of a quasi-static run; on a snap-back it
@@ -24,6 +25,7 @@ decreases with ``delta``. ``crack_length`` is the position of the furthest faile
 from __future__ import annotations
 
 import math
+import signal
 import time
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -62,6 +64,10 @@ COLUMNS = (
 PROBE_ITERATIONS = 200
 #: Largest number of accepted steps, as a multiple of ``fem.steps``.
 MAX_STEPS_FACTOR = 20
+
+
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
 
 
 class FEMResult(NamedTuple):
@@ -213,6 +219,7 @@ class FEMModel:
         t_out = 0.0
         step = 0
         error: Exception | None = None
+        previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
             while True:
                 if step >= max_steps:
@@ -315,9 +322,14 @@ class FEMModel:
                         and lam1 < stop_below_peak * peak["load"]):
                     detail = f"load fell below {stop_below_peak:g} of the peak"
                     break
+        except KeyboardInterrupt:  # SIGINT or SIGTERM: keep every completed step
+            status, detail = "interrupted", f"interrupted after {len(history)} steps"
+            step = len(history)
         except Exception as err:  # keep what was computed, then re-raise
             status, detail, error = "error", f"{type(err).__name__}: {err}", err
             step = len(history)
+        finally:
+            signal.signal(signal.SIGTERM, previous_sigterm)
         if history and step % cfg.every != 0:
             writer.append(history[-1])  # always keep the last accepted step
         writer.close()

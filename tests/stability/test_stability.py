@@ -5,9 +5,11 @@ Every case of :data:`CASES` is one run of one method. Each asserts, from what th
 wrote and from the spring states recorded after every accepted step:
 
 - no NaN or inf, in any history value or summary figure;
-- the energy balance closes: ``|W − U − D| ≤ B_n + 1e-6 W`` at every step, with
-  ``B_n = Σ ½ |ΔP| |Δδ|`` the trapezoidal rule's error bound of the work ``W = ∫ P dδ``
-  (quasi-static runs); dynamic beam runs: ``W − U − K ≥ 0`` (the DDA step dissipates);
+- the energy balance closes: ``−B_n ≤ W − U − D ≤ B_n + S_n`` (+ 1e-6 W) at every step,
+  with ``B_n = Σ ½ |ΔP| |Δδ|`` the trapezoidal rule's error bound of the work
+  ``W = ∫ P dδ`` and ``S_n`` the secant releases of unstable crack jumps
+  (:func:`cdbbm_fx.guards.step_energy_bounds`; quasi-static runs); dynamic beam runs:
+  ``W − U − K ≥ 0`` (the DDA step dissipates);
 - damage never decreases and no spring heals (per spring for the CDBBM; for the FE
   reference through its dissipation and failed-pair count, which must never decrease);
 - penetration stays below its tolerance (where the run reports one: contact cases);

@@ -61,14 +61,14 @@ def reference(tmp_path_factory):
     return header, rows
 
 
-def _interrupt_after(args, step, sig):
+def _interrupt_after(args, step, sig, pattern="step {step}/"):
     """Start a run, send ``sig`` once its progress line for ``step`` is printed."""
     proc = subprocess.Popen(_cmd(*args), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     seen = []
     for line in proc.stdout:
         seen.append(line)
-        if f"step {step}/" in line:
+        if pattern.format(step=step) in line:
             proc.send_signal(sig)
             break
     out, err = proc.communicate(timeout=120)
@@ -213,3 +213,26 @@ def test_dynamic_cantilever_resumes_velocities_identically(tmp_path):
     assert any(r["kinetic_energy"] > 0 for r in full.history[20:])
     _, rows = _rows(part / "history.csv")
     assert [r["step"] for r in rows] == list(range(1, 24))
+
+
+def test_fem_run_interrupted_keeps_its_rows(tmp_path):
+    """The FE reference too: SIGINT leaves status "interrupted" and the rows so far."""
+    fem = ["--method", "fem", "--set", "fem.steps=60"]
+    ref = tmp_path / "ref"
+    subprocess.run(_cmd(*fem, "--out", str(ref), "--quiet"), check=True, capture_output=True,
+                   timeout=300)
+    _, want = _rows(ref / "history.csv")
+    out = tmp_path / "run"
+    code, _, err = _interrupt_after([*fem, "--out", str(out)], 10, signal.SIGINT,
+                                    pattern="step {step:4d} [")
+    summary = json.loads((out / "summary.json").read_text())
+    if summary["status"] == "completed":  # finished before the signal arrived
+        pytest.skip("the FE run completed before SIGINT arrived")
+    assert code == 1, err
+    assert summary["status"] == "interrupted"
+    _, rows = _rows(out / "history.csv")
+    assert 10 <= len(rows) == summary["steps"] < len(want)
+    for got, exp in zip(rows, want, strict=False):
+        assert got["step"] == exp["step"]
+        for c in ("delta", "load", "crack_length"):
+            assert abs(got[c] - exp[c]) <= 1e-6 * max(abs(exp[c]), 1e-12), (c, got, exp)
