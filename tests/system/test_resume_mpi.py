@@ -1,0 +1,46 @@
+# SPDX-License-Identifier: MIT
+"""Resume through the Python API, on one rank and under ``mpiexec -n 2`` (issue #7).
+
+A coarse DCB with a checkpoint every 5 steps runs to its end; its folder is copied and
+marked interrupted, and the copy resumes from step 10 to 12. Tolerances as in
+``test_interrupt_resume.py``: the load carries ~7 digits (penalty reaction).
+"""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from cdbbm_fx.model import CDBBMModel
+from cdbbm_fx.scene import create_scene
+
+OVER = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 12, "loading.max_delta": 0.6,
+        "output.checkpoint_every": 5}
+
+
+@pytest.mark.mpi
+def test_dcb_resumes_from_its_checkpoint(tempdir):
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    scene = create_scene("dcb", OVER)
+    full = CDBBMModel(scene).run(tempdir / "full")
+    assert full.summary["status"] == "completed" and full.summary["checkpoint"]["step"] == 10
+    assert any(r["damaged_springs"] for r in full.history)  # the springs have state
+    part = tempdir / "part"
+    if comm.rank == 0:
+        shutil.copytree(tempdir / "full", part)
+        summary = json.loads((part / "summary.json").read_text())
+        (part / "summary.json").write_text(json.dumps({**summary, "status": "interrupted"}))
+    comm.Barrier()
+    resumed = CDBBMModel(scene).run(part, resume=True)
+    assert resumed.summary["resumed_from_step"] == 10
+    assert [r["step"] for r in resumed.history] == list(range(1, 13))
+    for got, want in zip(resumed.history, full.history, strict=True):
+        for key in ("crack_length", "damaged_springs", "failed_springs", "time"):
+            assert got[key] == want[key]
+        for key, tol in (("delta", 1e-8), ("elastic_energy", 1e-8),
+                         ("dissipated_energy", 1e-8), ("load", 1e-6)):
+            assert abs(got[key] - want[key]) <= tol * max(abs(want[key]), 1e-12), (key, got)
+    assert np.isfinite(resumed.summary["peak_load"])
