@@ -102,8 +102,9 @@ def save_checkpoint(
     arrays[_META] = np.array(json.dumps(header))
     path = checkpoint_path(folder, comm.rank)
     tmp = path.with_name(path.name + ".tmp")
+    savez: Any = np.savez  # plain arrays only: objects were refused above
     with open(tmp, "wb") as fh:
-        np.savez(fh, **arrays)
+        savez(fh, allow_pickle=False, **arrays)
         fh.flush()
         os.fsync(fh.fileno())
     comm.Barrier()  # every rank has a complete temporary file before any rename

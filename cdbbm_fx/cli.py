@@ -21,6 +21,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from .params import SECTIONS, ParameterError, ParameterWarning
 from .scene import CASES, create_scene
@@ -130,15 +131,12 @@ def _run(args: argparse.Namespace) -> int:
             raise ParameterError(
                 f"--method fem: the reference FE model is not available ({err})"
             ) from err
-        model = FEMModel(scene, comm)
+        result: Any = FEMModel(scene, comm).run(out, progress=not args.quiet)
     else:
         from .model import CDBBMModel
 
-        model = CDBBMModel(scene, comm)
-    if args.resume is not None:
-        result = model.run(out, progress=not args.quiet, resume=True)
-    else:
-        result = model.run(out, progress=not args.quiet)
+        result = CDBBMModel(scene, comm).run(out, progress=not args.quiet,
+                                             resume=args.resume is not None)
     if comm.rank == 0:
         s = result.summary
         print(f"{s['case']} ({s['method']}, {s['sub_blocks']} sub-blocks, {comm.size} rank(s)):"
