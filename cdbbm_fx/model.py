@@ -281,14 +281,25 @@ class CDBBMModel:
                 print(f"  step {state.step}/{plan.num_steps} t={state.time:.4g} ms "
                       f"delta={row['delta']:.6g} mm load={row['load']:.5g} N  "
                       f"ETA {eta:.1f} s", flush=True)
+            if comm.allreduce(stop["requested"], op=_MPI_MAX):  # collective: all stop
+                raise _Interrupted()
 
         status = "completed"
-        previous = signal.getsignal(signal.SIGTERM)
+        # SIGINT/SIGTERM only request a stop, taken after the current step is on disk: an
+        # exception raised at an arbitrary point can be swallowed (in a destructor, or by a
+        # library turning it into its own error); a second signal stops at once
+        stop = {"requested": 0}
 
-        def _terminate(signum: int, frame: Any) -> None:
-            raise _Interrupted()
+        def _request_stop(signum: int, frame: Any) -> None:
+            if stop["requested"]:
+                raise _Interrupted()
+            stop["requested"] = 1
 
-        signal.signal(signal.SIGTERM, _terminate)
+        from mpi4py import MPI
+
+        _MPI_MAX = MPI.MAX
+        previous = {sig: signal.signal(sig, _request_stop)
+                    for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             plan.execute(on_step)
         except (KeyboardInterrupt, _Interrupted):
@@ -298,7 +309,8 @@ class CDBBMModel:
             self._finish(plan, summary, result, "failed", out_dir, t_start)
             raise
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             writer.close()
             if fields is not None:
                 fields.close()
