@@ -23,8 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .params import (
     SECTIONS,
     Bonding,
@@ -305,8 +303,6 @@ class Scene:
             if m.dy > depth:
                 raise SceneError(f"mesh.dy = {m.dy:g} is larger than the specimen depth "
                                  f"{depth:g} [mm]: allowed 0 < dy ≤ {depth:g}")
-            if self.case != "cantilever":
-                self._check_specimen_mesh()
         elif not self.mesh.file:
             raise SceneError("mesh.type = 'file' needs mesh.file = path of a gmsh .msh file")
         elif not self.mesh_file().is_file():
@@ -325,31 +321,6 @@ class Scene:
         if self.effects.inertia and s.dt > s.t_end:
             raise SceneError(f"solver.dt = {s.dt:g} is larger than solver.t_end = {s.t_end:g}"
                              f" [ms]: allowed 0 < dt ≤ {s.t_end:g}")
-
-    def _check_specimen_mesh(self) -> None:
-        """Built-in DCB/ENF/MMB mesh: mesh type, rows, and a non-empty D-domain."""
-        g, m = self.geometry, self.mesh
-        if m.type not in ("rect", "triangle"):
-            raise SceneError(
-                f"mesh.type = {m.type!r} is not available for the {self.case} specimen: "
-                "choose one of rect, triangle (mesh.distortion perturbs either)"
-            )
-        rows = max(2, round(2.0 * g.half_height / m.dy))
-        if rows % 2:
-            raise SceneError(
-                f"mesh.dy = {m.dy:g}: the specimen height 2h = {2 * g.half_height:g} mm must "
-                f"hold an even number of sub-block rows (got {rows}) so that the crack plane "
-                "y = 0 is a row boundary"
-            )
-        if self.effects.cohesive:
-            nx = max(1, round(g.length / m.dx))
-            mid = (np.arange(nx) + 0.5) * (g.length / nx)
-            if not np.any(mid >= g.a0):
-                raise SceneError(
-                    f"effects.cohesive = true but the potential-fracture region is empty: no "
-                    f"crack-plane interface lies beyond geometry.a0 = {g.a0:g} mm with "
-                    f"mesh.dx = {m.dx:g} (allowed a0 < {mid[-1]:g} mm)"
-                )
 
     def _check_file_regions(self) -> None:
         """User mesh: the tags named by ``regions.*`` exist, and D is not empty."""

@@ -28,8 +28,8 @@ COARSE = ["--set", "mesh.dx=0.5", "--set", "mesh.dy=0.25", "--set", "loading.ste
 #: load and 1.6e-8 in the work integrated from it. The load is the reaction of a penalty
 #: spring (k = supports.stiffness·E·B = 1.26e9 N/mm) whose stretch P/k ~ 2e-8 mm is 7–8
 #: digits below the displacements, so it keeps only ~7 digits. The 1e-8 of issue #7 holds
-#: for every column but those two, which get 1e-6; the energy residual (a difference of
-#: large numbers) is compared relative to the external work.
+#: for every column but those two, which get 1e-6; the energy residual W − U − D carries
+#: W's noise and is compared relative to W with W's tolerance.
 EXACT = ("step", "time", "crack_length", "damaged_springs", "failed_springs")
 TIGHT = {"delta": 1e-8, "elastic_energy": 1e-8, "dissipated_energy": 1e-8,
          "load": 1e-6, "external_work": 1e-6}
@@ -90,7 +90,7 @@ def _assert_same_curve(rows, reference_rows, *, prefix=False):
             worst[c] = max(worst.get(c, 0.0), diff)
             assert diff <= tol, (c, diff, got, want)
         diff = abs(got["energy_residual"] - want["energy_residual"]) / want["external_work"]
-        assert diff <= 1e-8, ("energy_residual", diff)
+        assert diff <= TIGHT["external_work"], ("energy_residual", diff)  # W's noise
     return worst
 
 

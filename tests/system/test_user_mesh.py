@@ -69,16 +69,15 @@ def test_user_msh_reproduces_the_builtin_mesh(beam_msh, tempdir):
 def test_msh_without_the_named_tags_fails_clearly(tempdir, serial_only):
     path = tempdir / "untagged.msh"
     _write_beam_msh(path, tags=False, nx=20, ny=2)
-    scene = create_scene("cantilever", {"mesh.type": "file", "mesh.file": str(path)})
+    # the scene checks the file's physical groups itself, before any mesh is built
     with pytest.raises(SceneError, match=r"has no facet physical groups|regions\.fixed = 1"):
-        CDBBMModel(scene)
+        create_scene("cantilever", {"mesh.type": "file", "mesh.file": str(path)})
 
 
 def test_msh_with_wrong_tag_names_the_parameter(beam_msh, serial_only):
-    scene = create_scene("cantilever", {"mesh.type": "file", "mesh.file": str(beam_msh),
-                                        "regions.fixed": 5, "regions.loaded": 12})
     with pytest.raises(SceneError, match=r"regions.fixed = 5: no facet .* \[11, 12\]"):
-        CDBBMModel(scene)
+        create_scene("cantilever", {"mesh.type": "file", "mesh.file": str(beam_msh),
+                                    "regions.fixed": 5, "regions.loaded": 12})
 
 
 def test_triangular_user_mesh_runs(tempdir, serial_only):
