@@ -390,6 +390,11 @@ class CDBBMModel:
         }
 
 
+#: Terms that carry state from step to step. One of these without ``state_dict`` makes a
+#: run non-resumable (no checkpoint, said in the summary) instead of resumed wrongly.
+STATEFUL_TERMS = ("cohesive", "contact")
+
+
 class _PlanBase:
     """How one kind of case is stepped, measured and summarised."""
 
@@ -412,7 +417,8 @@ class _PlanBase:
         """
         if self.stepper is None:
             return {}
-        terms = {t.name: t for t in self.model.terms if hasattr(t, "state_dict")}
+        terms = {t.name: t for t in self.model.terms
+                 if hasattr(t, "state_dict") or t.name in STATEFUL_TERMS}
         return {"stepper": self.stepper, "guard": self.guard, **terms}
 
     def _start(self) -> None:
