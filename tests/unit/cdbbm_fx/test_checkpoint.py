@@ -112,7 +112,7 @@ def test_a_stateful_term_without_checkpoint_support_blocks_checkpoints():
             self.name = name
 
     class Model:
-        terms = [Term("elasticity"), Term("contact")]
+        terms = (Term("elasticity"), Term("contact"))
         specimen = None
         comm = _Comm()
 
