@@ -23,9 +23,11 @@ from ._mpi import allreduce_array
 from .context import SubBlockContext, create_context
 from .crack_growth import CrackStepState, QuasiStaticCrackStepper
 from .dynamic_crack import DynamicCrackState, DynamicCrackStepper
+from .guards import StepGuard
 from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
+from .restart import Restart as _Restart
 from .scene import Scene, SceneError
 from .specimens import FractureSpecimen, create_specimen
 from .stepping import DDAStepper, StepState, solve_static
@@ -44,6 +46,7 @@ from .terms import (
 )
 from .terms.contact import ContactTerm
 from .terms.fixed_points import create_fixed_points
+from .validation import check_cdbbm_scene
 
 __all__ = [
     "DYNAMIC_FRACTURE_COLUMNS",
@@ -132,6 +135,7 @@ class CDBBMModel:
     def __init__(self, scene: Scene, comm: Any = None) -> None:
         if scene.definition.available:
             raise SceneError(f"case {scene.case} cannot run yet: {scene.definition.available}")
+        check_cdbbm_scene(scene)  # method-specific checks, before any mesh is built
         import_dolfinx()
         from mpi4py import MPI
 
@@ -263,15 +267,20 @@ class CDBBMModel:
         return ends[0], ends[1]
 
     # -- run --------------------------------------------------------------------------------
-    def run(self, out_dir: Path | None = None, *, progress: bool = False) -> RunResult:
+    def run(
+        self, out_dir: Path | None = None, *, progress: bool = False, resume: bool = False
+    ) -> RunResult:
         """Run the scene; write ``history.csv``, ``summary.json`` (and ``deflection.csv``).
 
         Rows are streamed as steps are accepted; SIGINT/SIGTERM stop the run with
-        ``status: "interrupted"`` and every completed step on disk.
+        ``status: "interrupted"`` and every completed step on disk. Stepped runs write a
+        restart checkpoint every ``output.checkpoint_every`` steps (:mod:`.checkpoint`).
 
         Args:
             out_dir: Output folder (created); None writes nothing.
             progress: Print a line per step with an ETA on rank 0 (stepped runs).
+            resume: Continue the checkpointed run in ``out_dir`` (same scene, same number
+                of ranks): its history up to the checkpoint is kept, later rows are redone.
 
         Returns:
             The run's summary, history and deflection line.
@@ -290,14 +299,16 @@ class CDBBMModel:
             plan = _DynamicFracturePlan(self)
         else:
             plan = _FracturePlan(self)
+        restart = _Restart(self, plan, out_dir, resume)  # checks a resume before writing
         writer = HistoryWriter(
             out_dir / "history.csv" if (out_dir is not None and rank0) else None, plan.columns
         )
         summary = self._summary_head()
         summary["status"] = "running"
+        result = RunResult(summary)
+        restart.begin(result, writer)
         if out_dir is not None and rank0:
             write_json_atomic(out_dir / "summary.json", summary)
-        result = RunResult(summary)
         fields = None
         if out_dir is not None and scene.output.fields:
             from .fields import FieldWriter
@@ -313,26 +324,40 @@ class CDBBMModel:
             bad = [k for k, v in row.items() if not math.isfinite(float(v))]
             if bad:
                 raise FloatingPointError(f"step {state.step}: non-finite {', '.join(bad)}")
+            plan.guard.check(state.step, state.time, row)  # stop with a diagnosis
             result.history.append(row)
             result.unknowns = state.unknowns
             if state.step % scene.output.every == 0:
                 writer.append(row)
                 if fields is not None:
                     fields.write(state.unknowns, state.time)
+            restart.on_step(state.step, result)
             if progress and rank0 and plan.num_steps > 1:
                 elapsed = time.perf_counter() - t_start
-                eta = elapsed / state.step * max(0, plan.num_steps - state.step)
+                done = max(1, state.step - restart.step)  # steps of this session
+                eta = elapsed / done * max(0, plan.num_steps - state.step)
                 print(f"  step {state.step}/{plan.num_steps} t={state.time:.4g} ms "
                       f"delta={row['delta']:.6g} mm load={row['load']:.5g} N  "
                       f"ETA {eta:.1f} s", flush=True)
+            if comm.allreduce(stop["requested"], op=_MPI_MAX):  # collective: all stop
+                raise _Interrupted()
 
         status = "completed"
-        previous = signal.getsignal(signal.SIGTERM)
+        # SIGINT/SIGTERM only request a stop, taken after the current step is on disk: an
+        # exception raised at an arbitrary point can be swallowed (in a destructor, or by a
+        # library turning it into its own error); a second signal stops at once
+        stop = {"requested": 0}
 
-        def _terminate(signum: int, frame: Any) -> None:
-            raise _Interrupted()
+        def _request_stop(signum: int, frame: Any) -> None:
+            if stop["requested"]:
+                raise _Interrupted()
+            stop["requested"] = 1
 
-        signal.signal(signal.SIGTERM, _terminate)
+        from mpi4py import MPI
+
+        _MPI_MAX = MPI.MAX
+        previous = {sig: signal.signal(sig, _request_stop)
+                    for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             plan.execute(on_step)
         except (KeyboardInterrupt, _Interrupted):
@@ -342,7 +367,8 @@ class CDBBMModel:
             self._finish(plan, summary, result, "failed", out_dir, t_start)
             raise
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
             writer.close()
             if fields is not None:
                 fields.close()
@@ -432,10 +458,17 @@ def _run_linear(plan: _PlanBase, on_step: Callable[[Any], None]) -> None:
             prefix=s.petsc_prefix, lu_package=s.lu_package, timer=model.timer,
         )
         plan.num_steps = stepper.num_steps  # before the run: progress lines use it
+        plan.stepper = stepper
+        plan._start()
         stepper.run(on_step)
     else:
         on_step(solve_static(model.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
                              timer=model.timer))
+
+
+#: Terms that carry state from step to step. One of these without ``state_dict`` makes a
+#: run non-resumable (no checkpoint, said in the summary) instead of resumed wrongly.
+STATEFUL_TERMS = ("cohesive", "contact")
 
 
 class _PlanBase:
@@ -446,6 +479,27 @@ class _PlanBase:
 
     def __init__(self, model: CDBBMModel) -> None:
         self.model = model
+        self.stepper: Any = None
+        #: set by a resume: called once the stepper exists, before the first step
+        self.restore: Callable[[], None] | None = None
+        spec = model.specimen
+        self.guard = StepGuard(spec.cohesive if spec is not None else None, model.comm,
+                               energy=spec is not None, dynamic=model.scene.effects.inertia)
+
+    def parts(self) -> dict[str, Any]:
+        """The stateful parts of a checkpoint: the stepper and every term with state.
+
+        ``{}`` for a run of one solve (nothing to resume).
+        """
+        if self.stepper is None:
+            return {}
+        terms = {t.name: t for t in self.model.terms
+                 if hasattr(t, "state_dict") or t.name in STATEFUL_TERMS}
+        return {"stepper": self.stepper, "guard": self.guard, **terms}
+
+    def _start(self) -> None:
+        if self.restore is not None:
+            self.restore()
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         raise NotImplementedError
@@ -516,8 +570,22 @@ class _FracturePlan(_PlanBase):
             self.columns += CONTACT_COLUMNS
         self.work = 0.0
         self.previous = (0.0, 0.0)  # (prescribed opening, load)
-        self.stepper: QuasiStaticCrackStepper | DynamicCrackStepper | None = None
         self.max_residual = 0.0
+
+    def parts(self) -> dict[str, Any]:
+        """Stepper and stateful terms, plus this plan's work accumulator."""
+        return {**super().parts(), "plan": self} if self.stepper is not None else {}
+
+    def state_dict(self) -> dict[str, npt.NDArray[Any]]:
+        """Work accumulator W, the previous (opening, load) and the largest residual."""
+        return {"work": np.array(self.work), "previous": np.array(self.previous),
+                "max_residual": np.array(self.max_residual)}
+
+    def load_state_dict(self, state: Any) -> None:
+        """Restore :meth:`state_dict`."""
+        self.work = float(state["work"])
+        self.previous = (float(state["previous"][0]), float(state["previous"][1]))
+        self.max_residual = float(state["max_residual"])
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         m, s = self.model, self.model.scene.solver
@@ -533,6 +601,7 @@ class _FracturePlan(_PlanBase):
             lu_package=s.lu_package, timer=m.timer,
             contact=spec.contact, max_open_close=m.scene.contact.max_open_close,
         )
+        self._start()
         self.stepper.run(on_step)
 
     def record(self, state: CrackStepState) -> dict[str, float]:
@@ -654,6 +723,8 @@ class _FracturePlan(_PlanBase):
                 "(3EIΔ/(2P))^(1/3) (beam theory) since the first step",
             }
             summary["max_energy_residual"] = self.max_residual
+            summary["energy_bound_ratio"] = self.guard.max_ratio
+            summary["unstable_release"] = self.guard.unstable_release
         if self.stepper is not None:
             summary["nonlinear_iterations"] = self.stepper.total_iterations
             summary["step_cuts"] = self.stepper.total_cuts
@@ -703,6 +774,7 @@ class _DynamicFracturePlan(_FracturePlan):
             lu_package=s.lu_package, timer=m.timer,
             contact=spec.contact, max_open_close=m.scene.contact.max_open_close,
         )
+        self._start()
         self.stepper.run(on_step)
 
     def record(self, state: DynamicCrackState) -> dict[str, float]:  # type: ignore[override]

@@ -482,6 +482,42 @@ class ContactTerm(TermBase):
         self.frozen[:] = False
         self._entries = None
 
+    # -- checkpoints (cdbbm_fx.checkpoint) ----------------------------------------------
+    def state_dict(self) -> dict[str, npt.NDArray[Any]]:
+        """The committed contact state: per vertex location, the surface, the penalty."""
+        pattern = np.array(sorted(self._pattern), dtype=np.int64).reshape(-1, 2)
+        return {
+            "loc_state": self._loc_state.copy(), "loc_shear": self._loc_shear.copy(),
+            "loc_sign": self._loc_sign.copy(),
+            "active": self.surface.active.copy(), "just_opened": self.surface.just_opened.copy(),
+            "law": np.array([self.law.k_normal, self.law.k_shear]),
+            "stats": np.array([self._friction_work, self.max_penetration,
+                               self.max_frozen_tension]),
+            "counters": np.array([self.open_close_iterations, self.detections,
+                                  self.pattern_rebuilds, self.penalty_increases,
+                                  self.frozen_contacts], dtype=np.int64),
+            "pattern": pattern,
+        }
+
+    def load_state_dict(self, state: Any) -> None:
+        """Restore :meth:`state_dict` (before the run builds its matrices)."""
+        if np.asarray(state["loc_state"]).shape != self._loc_state.shape:
+            raise ValueError("checkpoint: the contact surface differs from this scene's")
+        self._loc_state = np.array(state["loc_state"], dtype=np.int8)
+        self._loc_shear = np.array(state["loc_shear"], dtype=np.float64)
+        self._loc_sign = np.array(state["loc_sign"], dtype=np.float64)
+        self.surface.active = np.array(state["active"], dtype=bool)
+        self.surface.just_opened = np.array(state["just_opened"], dtype=bool)
+        k_n, k_s = (float(v) for v in state["law"])
+        self.law = self.law._replace(k_normal=k_n, k_shear=k_s)
+        self._friction_work, self.max_penetration, self.max_frozen_tension = (
+            float(v) for v in state["stats"])
+        (self.open_close_iterations, self.detections, self.pattern_rebuilds,
+         self.penalty_increases, self.frozen_contacts) = (int(v) for v in state["counters"])
+        self._pattern = {(int(a), int(b)) for a, b in np.asarray(state["pattern"])}
+        self.pairs = None
+        self._entries = None
+
     # -- measures ------------------------------------------------------------------------
     @override
     def energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
