@@ -1,25 +1,23 @@
 # SPDX-License-Identifier: MIT
 """DCB verification (paper Sec. 7.2, Figs. 14–15, Table 2): CDBBM runs against beam theory.
 
-Each run is an independent ``cdbbm run`` process (two at a time on a 2-core machine), so one
-failing run does not lose the others, and a run whose ``summary.json`` says ``completed``
-is not run again: stopping and re-running the report fills in only what is missing.
+Each run is an independent ``cdbbm run`` process (two at a time on a 2-core machine, through
+:mod:`verification.runner`, shared with the ENF and MMB), so one failing run does not lose
+the others, and a run whose ``summary.json`` says ``completed`` is not run again: stopping
+and re-running the report fills in only what is missing.
 """
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .analytic import dcb_curve, dcb_propagation_load
+from .runner import RunSpec, run_all
 
 __all__ = ["FEM_VARIANTS", "PAPER_TABLE2", "SAMPLE_OPENINGS", "VARIANTS", "run_dcb_study"]
 
@@ -54,22 +52,9 @@ VARIANTS: dict[str, dict[str, Any]] = {
 FEM_VARIANTS: dict[str, dict[str, Any]] = {"fem:sigma_c=70": {}}
 
 
-def _run_one(name: str, overrides: dict[str, Any], root: Path) -> dict[str, Any]:
+def _spec(name: str, overrides: dict[str, Any]) -> RunSpec:
     method = "fem" if name.startswith("fem:") else "cdbbm"
-    out = root / name.replace("=", "_").replace(":", "_")
-    summary = out / "summary.json"
-    if summary.is_file():
-        done = json.loads(summary.read_text())
-        if done.get("status") == "completed":
-            return {"name": name, "out": str(out), "reused": True}
-    cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", "dcb", "--method", method,
-           "--out", str(out), "--quiet"]
-    for key, value in overrides.items():
-        cmd += ["--set", f"{key}={value}"]
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=3600)
-    return {"name": name, "out": str(out), "reused": False, "returncode": proc.returncode,
-            "stderr": proc.stderr[-2000:], "process_time_s": time.perf_counter() - t0}
+    return RunSpec.of("dcb", method, overrides, name)
 
 
 def _theory_load(delta: float, G_Ic: float) -> float:
@@ -93,33 +78,22 @@ def run_dcb_study(
         at the sample openings, peak load, wall time, steps and status.
     """
     variants = {**VARIANTS, **FEM_VARIANTS}
-    root.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        futures = {name: pool.submit(_run_one, name, over, root)
-                   for name, over in variants.items()}
-        runs = {}
-        for i, (name, fut) in enumerate(futures.items(), 1):
-            runs[name] = fut.result()
-            elapsed = time.perf_counter() - t0
-            eta = elapsed / i * (len(futures) - i)
-            progress(f"  dcb {name:<12} done ({i}/{len(futures)}), ETA {eta:.0f} s")
+    specs = {name: _spec(name, over) for name, over in variants.items()}
+    outputs = run_all(list(specs.values()), root, progress=progress)
     out: dict[str, Any] = {"variants": {}, "paper_table2": PAPER_TABLE2,
                            "sample_openings": list(SAMPLE_OPENINGS)}
-    for name, run in runs.items():
-        folder = Path(run["out"])
-        entry: dict[str, Any] = {"overrides": variants[name], "run": run}
-        try:
-            summary = json.loads((folder / "summary.json").read_text())
-            import csv
-
-            rows = list(csv.DictReader(open(folder / "history.csv", encoding="utf-8")))
-        except (OSError, ValueError) as err:
-            entry["status"] = f"missing output: {err}"
+    for name, spec in specs.items():
+        run = outputs[spec.key]
+        entry: dict[str, Any] = {"overrides": variants[name],
+                                 "run": {"name": name, "out": str(run.folder),
+                                         "reused": run.reused, **run.process}}
+        if not run.ok:
+            entry["status"] = run.status
             out["variants"][name] = entry
             continue
-        delta = np.array([float(r["delta"]) for r in rows])
-        load = np.array([float(r["load"]) for r in rows])
+        summary = run.summary
+        delta, load = run.history["delta"], run.history["load"]
         G_Ic = float(summary["parameters"]["cohesive.G_Ic"])
         samples = []
         for d in SAMPLE_OPENINGS:
@@ -139,7 +113,7 @@ def run_dcb_study(
             crack_length=summary.get("crack_length"),
             samples=samples,
             history={"delta": delta.tolist(), "load": load.tolist(),
-                     "crack_length": [float(r["crack_length"]) for r in rows]},
+                     "crack_length": run.history["crack_length"].tolist()},
         )
         out["variants"][name] = entry
     d = DEFAULTS

@@ -1,10 +1,11 @@
 # SPDX-License-Identifier: MIT
 """``cdbbm verify`` and ``make report``: run the studies, write figures, tables and JSON.
 
-Today the report covers the cases the CDBBM can run: the cantilever (paper Sec. 7.1) and
-the DCB (Sec. 7.2); the ENF and MMB sections, and the FE reference's curves, are added as
-those solvers land. Each study's numbers are
-written to ``results.json`` before the figures are drawn, so a failed plot loses nothing.
+The report covers the paper's Section 7: the cantilever (Sec. 7.1, in-process runs), the
+DCB (Sec. 7.2: sweeps and Table 2, verification/dcb.py), and, for the DCB, ENF and MMB,
+both methods from the same scenes with the metrics, pictures and accuracy–cost sweeps of
+verification/cases.py. Each study's numbers are written to ``results.json`` before the
+figures are drawn, so a failed plot loses nothing.
 """
 
 from __future__ import annotations
@@ -12,19 +13,24 @@ from __future__ import annotations
 import os
 import platform
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from cdbbm_fx import __version__
 from cdbbm_fx.history import write_json_atomic
-from cdbbm_fx.scene import CASES
 
 from .cantilever import run_cantilever_study
+from .cases import CASES as FRACTURE_CASES
 from .dcb import run_dcb_study
 from .document import Document
+from .fracture import FractureCase, estimate_wall_time, evaluate_case, specs_for
+from .fracture_plots import plot_cost, plot_fracture_case
+from .fracture_report import cost_section, fracture_section, summary_rows
+from .pictures import draw_pictures
+from .runner import run_all
 
-__all__ = ["machine_info", "run_verification"]
+__all__ = ["REPORT_CASES", "machine_info", "run_fracture_cases", "run_verification"]
 
 
 def machine_info() -> dict[str, Any]:
@@ -276,32 +282,59 @@ def _dcb_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> 
             doc.figure(figs[key], caption)
 
 
+#: Cases of the report, in order (``blocks`` is a contact test scene, not a paper case).
+REPORT_CASES = ("cantilever", "dcb", "enf", "mmb")
+
+
+def run_fracture_cases(
+    cases: dict[str, FractureCase], *, quick: bool, root: Path,
+    progress: Callable[[str], None] = print, workers: int = 2,
+) -> dict[str, dict[str, Any]]:
+    """Run every variant and cost-sweep run of ``cases`` in one pool; evaluate each case.
+
+    Args:
+        cases: The fracture cases (``verification.cases.CASES`` or a subset).
+        quick: The quick profile's resolutions.
+        root: Folder of the runs (shared: equal runs are made once, completed ones reused).
+        progress: Where the per-run lines go.
+        workers: Processes at a time.
+
+    Returns:
+        ``{case: evaluate_case(...)}``.
+    """
+    specs = [s for fc in cases.values() for s in specs_for(fc, quick)]
+    outputs = run_all(specs, root, workers=workers, progress=progress,
+                      estimate_s=estimate_wall_time)
+    return {name: evaluate_case(fc, outputs, quick) for name, fc in cases.items()}
+
+
 def run_verification(
-    cases: Sequence[str], *, quick: bool, out: Path
+    cases: Sequence[str], *, quick: bool, out: Path, pictures: bool = True
 ) -> int:
     """Run the verification studies of ``cases`` and write the report into ``out``.
 
     Args:
-        cases: Case names; empty means every case the CDBBM can run.
+        cases: Case names; empty means every case of :data:`REPORT_CASES`.
         quick: The coarse profile (CI, first use).
         out: Report folder.
+        pictures: Draw the specimen pictures (in-process pyvista runs).
 
     Returns:
-        Exit status: 0 when every requested study ran.
+        Exit status: 0 when every requested study ran and every run completed.
     """
     from mpi4py import MPI
 
     if MPI.COMM_WORLD.size > 1:
         raise RuntimeError("cdbbm verify runs its studies itself: start it on one process")
-    unknown = [c for c in cases if c not in CASES]
+    unknown = [c for c in cases if c not in REPORT_CASES]
     if unknown:
         from cdbbm_fx.params import ParameterError
 
         raise ParameterError(f"cdbbm verify: unknown case {unknown[0]!r}; cases: "
-                             f"{', '.join(CASES)}")
-    wanted = list(cases) or [n for n, c in CASES.items() if not c.available]
-    skipped = {n: CASES[n].available for n in wanted if CASES[n].available}
+                             f"{', '.join(REPORT_CASES)}")
+    wanted = list(dict.fromkeys(cases)) or list(REPORT_CASES)
     out.mkdir(parents=True, exist_ok=True)
+    runs = out / "runs"
     t0 = time.perf_counter()
     results: dict[str, Any] = {
         "cdbbm_fx": __version__,
@@ -309,7 +342,6 @@ def run_verification(
         "machine": machine_info(),
         "note": "absolute wall times vary between machines; compare ratios",
         "cases": {},
-        "skipped": skipped,
     }
     doc = Document("cdbbm-fx verification report")
     m = results["machine"]
@@ -317,25 +349,67 @@ def run_verification(
         f"Profile: {results['profile']}. Machine: {m['cores']} cores, {m['cpu']}; dolfinx "
         f"{m.get('dolfinx')}, PETSc {m.get('PETSc')}. Absolute times vary between machines."
     )
+    doc.paragraph(
+        "How to read it: each case has a table of runs (one row per variant and method, "
+        "with the errors against the analytical reference and the pass/fail against the "
+        "stated tolerances), the paper's figures redrawn with both methods and the "
+        "analytical curves, and a picture of the deformed specimen; the last sections "
+        "show what accuracy costs in wall time. Every number is in results.json."
+    )
+    summary_at = len(doc.blocks)  # the summary table goes here once everything ran
+    sections: list[Document] = []
     if "cantilever" in wanted:
         print("cantilever study:", flush=True)
         data = run_cantilever_study(quick=quick)
         results["cases"]["cantilever"] = data
         write_json_atomic(out / "results.json", results)
-        figs = _plot_cantilever(data, out)
-        _cantilever_section(doc, data, figs)
+        part = Document("")
+        _cantilever_section(part, data, _plot_cantilever(data, out))
+        sections.append(part)
     if "dcb" in wanted:
         print("dcb study (independent runs, two at a time):", flush=True)
-        data = run_dcb_study(quick=quick, root=out / "runs" / "dcb")
+        data = run_dcb_study(quick=quick, root=runs)
         results["cases"]["dcb"] = data
         write_json_atomic(out / "results.json", results)
-        _dcb_section(doc, data, _plot_dcb(data, out))
-    for name, why in skipped.items():
-        doc.heading(f"{name}: not in this report yet", 2)
-        doc.paragraph(why)
+        part = Document("")
+        _dcb_section(part, data, _plot_dcb(data, out))
+        sections.append(part)
+    fracture = {n: FRACTURE_CASES[n] for n in wanted if n in FRACTURE_CASES}
+    if fracture:
+        print(f"fracture runs ({', '.join(fracture)}; variants, both methods, cost "
+              f"sweeps; two at a time):", flush=True)
+        evaluated = run_fracture_cases(fracture, quick=quick, root=runs)
+        results["fracture"] = evaluated
+        write_json_atomic(out / "results.json", results)
+        shots = draw_pictures(list(fracture), out) if pictures else {}
+        results["pictures"] = shots
+        for name, fc in fracture.items():
+            part = Document("")
+            figs = plot_fracture_case(fc, evaluated[name], out)
+            if name == "dcb":  # the DCB section above has its figures and Table 2
+                part.heading("DCB: metrics of every run", 3)
+            fracture_section(part, fc, evaluated[name], figs, shots.get(name))
+            sections.append(part)
+        part = Document("")
+        cost_section(part, evaluated, plot_cost(evaluated, out), m)
+        sections.append(part)
+        summary = Document("")
+        summary.heading("Summary")
+        summary.table(["case", "method", "runs", "pass", "worst |peak error|",
+                       "worst distance", "run time [s]"], summary_rows(evaluated))
+        doc.blocks[summary_at:summary_at] = summary.blocks
+    for part in sections:
+        doc.blocks += part.blocks
     results["wall_time_s"] = time.perf_counter() - t0
     doc.paragraph(f"Report generated in {results['wall_time_s']:.1f} s.")
     write_json_atomic(out / "results.json", results)
     md, page = doc.write(out)
     print(f"wrote {md}, {page}, {out / 'results.json'} ({results['wall_time_s']:.1f} s)")
-    return 0
+    failed = [
+        f"{case}/{v}/{meth}" for case, data in results.get("fracture", {}).items()
+        for v, entry in data["variants"].items()
+        for meth, rec in entry["methods"].items() if rec["status"] != "completed"
+    ]
+    if failed:
+        print(f"runs that did not complete: {', '.join(failed)}")
+    return 1 if failed else 0

@@ -1,0 +1,235 @@
+# SPDX-License-Identifier: MIT
+"""The fracture cases of the report (paper Secs. 7.2–7.4) as :class:`FractureCase` records.
+
+Each record says which runs the report makes (variants × methods, at the profile's
+resolution, plus the accuracy–cost sweep), which analytical curve is the reference, where
+the pointwise errors are sampled and which tolerances apply (and where they come from).
+
+Choices, documented here and in the report:
+
+* **ENF τc** (Fig. 19). The paper's text sweeps τc = 150, 180, 210 MPa (Fig. 19) while its
+  Table 1 lists 200/220/240 and Fig. 18 uses 220. The scene default is the text's medium
+  180 MPa; the report runs both triples (one figure each). LEFM does not depend on τc.
+* **MMB strengths** (Figs. 23–24). With the paper's σc, τc = 4–10 MPa the cohesive zone
+  length E·G_c/σc² ≈ 1.4 m (σc = 7) is far longer than the 30 mm specimen: the whole
+  ligament softens before the crack moves and LEFM does not apply. Those runs are compared
+  with the analytical curves and between the methods, but pass/fail rests on the methods'
+  agreement only. A variant with σc = 50, τc = 100 MPa (zone ≈ 28 mm … 7 mm) is where
+  LEFM applies; it carries the pass/fail against theory and the cost sweep.
+* **MMB opening**: Δ is the crack-mouth opening at the loaded end (the paper's Eqs. 46–48,
+  Eq. 48 corrected); the reference is beam theory with the quadratic criterion (the
+  cohesive law's), the linear criterion is drawn beside it. Plain beam theory ignores the
+  root rotation: the pre-peak slope is ≈ 23 % stiffer than the 2D specimen
+  ((a0 + χh)³/a0³ ≈ 1.23, Williams' χ); that line is drawn too.
+* **Tolerances** are the acceptance figures of issues #3 (DCB: 2 % on the propagation
+  branch Δ = 0.75–1.5 mm, 3 % at 0.5 mm) and #4 (ENF: 5 % on the branches, 8 % on the
+  peak; MMB: 8 % on the peak and the propagation branch, so the two pre-peak MMB samples
+  are reported, not checked). The methods' agreement (CDBBM-to-FE curve distance within
+  5 %) is this report's own choice.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import dcb as dcb_study
+from .analytic import (
+    dcb_curve,
+    enf_displacement_control_curve,
+    mmb_critical_load,
+    mmb_curve,
+    mmb_mouth_opening,
+    williams_chi,
+)
+from .fracture import FractureCase, Variant
+
+__all__ = ["CASES", "DCB", "ENF", "MMB"]
+
+Curves = dict[str, tuple[np.ndarray, np.ndarray]]
+
+
+def _geo(p: dict[str, Any]) -> dict[str, float]:
+    return {"length": p["geometry.length"], "a0": p["geometry.a0"],
+            "h": p["geometry.half_height"], "B": p["geometry.thickness"],
+            "E": p["material.E"]}
+
+
+def _dcb_theory(p: dict[str, Any]) -> Curves:
+    kw = {**_geo(p), "nu": p["material.nu"], "G_Ic": p["cohesive.G_Ic"],
+          "max_delta": p["loading.max_delta"]}
+    return {"beam theory": dcb_curve(**kw),
+            "beam theory, root rotation": dcb_curve(**kw, root_rotation=True)}
+
+
+def _enf_theory(p: dict[str, Any]) -> Curves:
+    d, load, _ = enf_displacement_control_curve(**_geo(p), G_IIc=p["cohesive.G_IIc"],
+                                                max_delta=p["loading.max_delta"])
+    return {"beam theory (displacement control)": (d, load)}
+
+
+def _mmb_theory(p: dict[str, Any]) -> Curves:
+    g = _geo(p)
+    kw = {**g, "G_Ic": p["cohesive.G_Ic"], "G_IIc": p["cohesive.G_IIc"],
+          "lever_c": p["geometry.lever_c"], "max_delta": 1.5 * p["loading.max_delta"]}
+    out: Curves = {}
+    for crit in ("quadratic", "linear"):
+        d, load, _ = mmb_curve(criterion=crit, **kw)
+        out[f"beam theory, {crit} criterion"] = (d, load)
+    # pre-crack line with Williams' root rotation (a0 → a0 + χh in the mode-I arm), up to
+    # the LEFM initiation load of the quadratic criterion: explains the pre-peak slope
+    geo = {"c": g_c(p), "L": g["length"] / 2, "h": g["h"], "B": g["B"], "E": g["E"]}
+    a_eff = g["a0"] + williams_chi(g["E"], p["material.nu"]) * g["h"]
+    p0 = float(mmb_critical_load(g["a0"], G_Ic=kw["G_Ic"], G_IIc=kw["G_IIc"], **geo))
+    k = float(mmb_mouth_opening(1.0, a_eff, **geo))
+    loads = np.linspace(0.0, p0, 20)
+    out["pre-crack, Williams root rotation"] = (k * loads, loads)
+    return out
+
+
+def g_c(p: dict[str, Any]) -> float:
+    """The MMB lever arm c [mm] of a parameter set."""
+    return float(p["geometry.lever_c"])
+
+
+def _grid(levels: list[tuple[float, float, int | None]]) -> list[dict[str, Any]]:
+    out = []
+    for dx, dy, steps in levels:
+        lv: dict[str, Any] = {"mesh.dx": dx, "mesh.dy": dy}
+        if steps is not None:
+            lv["loading.steps"] = steps
+        out.append(lv)
+    return out
+
+
+def _dcb_variants() -> tuple[Variant, ...]:
+    out = []
+    for name, over in dcb_study.VARIANTS.items():
+        methods = ("cdbbm", "fem") if f"fem:{name}" in dcb_study.FEM_VARIANTS else ("cdbbm",)
+        fig = "fig14" if name.startswith("sigma_c") else (
+            "fig15" if name.startswith("G_Ic") else name.split("=")[0])
+        out.append(Variant(name, dict(over), (fig,), methods))
+    return tuple(out)
+
+
+DCB = FractureCase(
+    case="dcb",
+    title="DCB, mode I (paper Sec. 7.2, Figs. 13–15, Table 2)",
+    variants=_dcb_variants(),
+    figures={},  # Figs. 14–15 and Table 2 are drawn by the DCB section (verification/dcb.py)
+    resolution={},  # the DCB study's runs (verification/dcb.py) at the default resolution
+    theory=_dcb_theory,
+    openings=dcb_study.SAMPLE_OPENINGS,
+    tolerances={"sample": 0.02, "sample_at": {0.5: 0.03}, "peak": None, "methods": 0.05},
+    tolerance_source="issue #3: 2 % at Δ = 0.75–1.5 mm and 3 % at 0.5 mm; the LEFM peak "
+    "is a cusp the cohesive model rounds off, so the peak is reported, not checked",
+    cost_base={},
+    cost={
+        ("quick", "cdbbm"): _grid([(1.0, 0.5, 75), (0.5, 0.2, 75), (0.5, 0.2, 150),
+                                   (0.25, 0.1, 150)]),
+        ("full", "cdbbm"): _grid([(1.0, 0.5, 75), (0.5, 0.2, 75), (0.5, 0.2, 150),
+                                  (0.25, 0.1, 75), (0.25, 0.1, 150), (0.25, 0.1, 300),
+                                  (0.125, 0.05, 300)]),
+        ("quick", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.2, None), (0.25, 0.1, None)]),
+        ("full", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.2, None), (0.25, 0.1, None),
+                                (0.125, 0.05, None)]),
+    },
+    delta_label="opening Δ [mm]",
+    distance_from=0.5,
+    notes=("Distance over Δ = 0.5–1.5 mm (the Table-2 range: the propagation branch).",),
+)
+
+_ENF_QUICK = {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60}
+_ENF_FULL = {"mesh.dx": 0.3, "mesh.dy": 0.1, "loading.steps": 120}
+
+ENF = FractureCase(
+    case="enf",
+    title="ENF, mode II with contact (paper Sec. 7.3, Figs. 18–19)",
+    variants=tuple(
+        [Variant(f"tau_c={t}", {"cohesive.tau_c": float(t)}, ("fig19",))
+         for t in (150, 180, 210)]
+        + [Variant(f"tau_c={t}", {"cohesive.tau_c": float(t)}, ("fig19_table1",))
+           for t in (200, 220, 240)]),
+    figures={"fig19": "ENF, τc = 150/180/210 MPa (paper Fig. 19, text)",
+             "fig19_table1": "ENF, τc = 200/220/240 MPa (paper Table 1)"},
+    resolution={("quick", "cdbbm"): _ENF_QUICK, ("quick", "fem"): _ENF_QUICK,
+                ("full", "cdbbm"): _ENF_FULL, ("full", "fem"): _ENF_FULL},
+    theory=_enf_theory,
+    openings=(0.3, 0.5, 0.8, 1.0, 1.2),
+    jump=True,
+    tolerances={"sample": 0.05, "peak": 0.08, "methods": 0.05},
+    tolerance_source="issue #4: the branches within 5 % (before the peak, after the drop "
+    "for a ≤ L and a > L), the peak within 8 % of the linear-elastic value",
+    cost_base={"cohesive.tau_c": 180.0},
+    cost={
+        ("quick", "cdbbm"): _grid([(1.2, 0.5, 30), (0.6, 0.25, 30), (0.6, 0.25, 60),
+                                   (0.6, 0.25, 120)]),
+        ("full", "cdbbm"): _grid([(1.2, 0.5, 30), (0.6, 0.25, 30), (0.6, 0.25, 60),
+                                  (0.6, 0.25, 120), (0.3, 0.1, 60), (0.3, 0.1, 120)]),
+        ("quick", "fem"): _grid([(1.2, 0.5, None), (0.6, 0.25, None), (0.3, 0.1, None)]),
+        ("full", "fem"): _grid([(1.2, 0.5, None), (0.6, 0.25, None), (0.3, 0.1, None),
+                                (0.15, 0.05, None)]),
+    },
+    delta_label="mid-span deflection Δ [mm]",
+    notes=("Branch-wise comparison: the drop window between the two curves' drops is left "
+           "out of the sample errors and the distance; the drop is measured once, by the "
+           "peak-load error and the peak-deflection error (see verification/metrics.py).",),
+)
+
+_MMB_BASE = {"loading.max_delta": 3.0}
+_MMB_QUICK = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 60}
+_MMB_FULL = {"mesh.dx": 0.25, "mesh.dy": 0.1, "loading.steps": 120}
+_MMB_LEFM = {"cohesive.sigma_c": 50.0, "cohesive.tau_c": 100.0}
+
+
+def _mmb_variant(name: str, sigma: float, tau: float, figures: tuple[str, ...],
+                 lefm: bool = False) -> Variant:
+    return Variant(name, {**_MMB_BASE, "cohesive.sigma_c": sigma, "cohesive.tau_c": tau},
+                   figures, lefm=lefm)
+
+
+MMB = FractureCase(
+    case="mmb",
+    title="MMB, mixed mode with its lever (paper Sec. 7.4, Figs. 22–24)",
+    variants=(
+        _mmb_variant("sigma_c=4", 4.0, 7.0, ("fig23",)),
+        _mmb_variant("sigma_c=tau_c=7", 7.0, 7.0, ("fig23", "fig24")),
+        _mmb_variant("sigma_c=10", 10.0, 7.0, ("fig23",)),
+        _mmb_variant("tau_c=4", 7.0, 4.0, ("fig24",)),
+        _mmb_variant("tau_c=10", 7.0, 10.0, ("fig24",)),
+        _mmb_variant("sigma_c=50,tau_c=100", 50.0, 100.0, ("mmb_lefm",), lefm=True),
+    ),
+    figures={"fig23": "MMB, τc = 7 MPa, σc = 4/7/10 MPa (paper Fig. 23)",
+             "fig24": "MMB, σc = 7 MPa, τc = 4/7/10 MPa (paper Fig. 24)",
+             "mmb_lefm": "MMB, σc = 50, τc = 100 MPa (where LEFM applies)"},
+    resolution={("quick", "cdbbm"): _MMB_QUICK, ("quick", "fem"): _MMB_QUICK,
+                ("full", "cdbbm"): _MMB_FULL, ("full", "fem"): _MMB_FULL},
+    theory=_mmb_theory,
+    openings=(0.25, 0.5, 1.0, 1.5, 2.0),
+    tolerances={"sample": 0.08, "sample_at": {0.25: None, 0.5: None}, "peak": 0.08,
+                "methods": 0.05},
+    tolerance_source="issue #4: the peak and the propagation branch (Δ ≥ 1 mm here) within "
+    "8 % of the quadratic-criterion curve; the pre-peak samples are reported only",
+    cost_base={**_MMB_BASE, **_MMB_LEFM},
+    cost={
+        ("quick", "cdbbm"): _grid([(1.0, 0.5, 30), (0.5, 0.25, 30), (0.5, 0.25, 60),
+                                   (0.5, 0.25, 120)]),
+        ("full", "cdbbm"): _grid([(1.0, 0.5, 30), (0.5, 0.25, 30), (0.5, 0.25, 60),
+                                  (0.5, 0.25, 120), (0.25, 0.1, 60), (0.25, 0.1, 120)]),
+        ("quick", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.25, None), (0.25, 0.1, None)]),
+        ("full", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.25, None), (0.25, 0.1, None),
+                                (0.125, 0.05, None)]),
+    },
+    delta_label="crack-mouth opening Δ [mm]",
+    notes=("With the paper's strengths (σc, τc = 4–10 MPa) the cohesive zone E·G_c/σc² "
+           "(≈ 1.4 m for σc = 7 MPa) is far longer than the specimen: LEFM does not apply "
+           "and those runs are checked against the other method only; the σc = 50, "
+           "τc = 100 MPa variant is checked against theory.",
+           "The pre-peak slope of the 2D specimen is below plain beam theory by Williams' "
+           "root rotation ((a0 + χh)³/a0³ ≈ 1.23); the dotted line is that corrected "
+           "pre-crack line. The 0.25 and 0.5 mm samples measure this modelling gap.",),
+)
+
+#: The fracture cases by name.
+CASES: dict[str, FractureCase] = {"dcb": DCB, "enf": ENF, "mmb": MMB}

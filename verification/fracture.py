@@ -1,0 +1,340 @@
+# SPDX-License-Identifier: MIT
+"""Fracture studies (DCB, ENF, MMB): variants, both methods, analytical curves, cost sweeps.
+
+A :class:`FractureCase` describes one case of the report: its variants (one run per
+variant and method, from the same scene), the resolution of each profile, the analytical
+curves, the sample openings, the tolerances and the accuracy–cost sweep. The runs are
+independent ``cdbbm run`` processes (:mod:`verification.runner`); :func:`evaluate_case`
+turns their outputs into the numbers of the report with :mod:`verification.metrics`.
+Adding a case is one :class:`FractureCase` (see ``verification/enf.py``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from .metrics import Curve, compare_curves
+from .runner import RunOutput, RunSpec
+
+__all__ = [
+    "FractureCase",
+    "Variant",
+    "case_defaults",
+    "cost_table",
+    "estimate_wall_time",
+    "evaluate_case",
+    "pareto_front",
+    "specs_for",
+]
+
+#: Error levels of the "time to reach" table.
+LEVELS = (0.05, 0.02, 0.01)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One physical variant of a case (e.g. one cohesive strength).
+
+    Attributes:
+        name: Short name (``"tau_c=180"``).
+        overrides: Parameter overrides of the variant (profile-independent).
+        figures: Keys of the figures it is drawn in.
+        methods: Methods run for it.
+        lefm: False where linear-elastic fracture mechanics does not apply (the pass/fail
+            check against theory is then replaced by the methods' agreement).
+    """
+
+    name: str
+    overrides: dict[str, Any]
+    figures: tuple[str, ...]
+    methods: tuple[str, ...] = ("cdbbm", "fem")
+    lefm: bool = True
+
+
+@dataclass(frozen=True)
+class FractureCase:
+    """A fracture case of the report.
+
+    Attributes:
+        case: Built-in case name.
+        title: Section title.
+        variants: The physical variants.
+        figures: ``{key: title}`` of the load–opening figures (paper figure numbers).
+        resolution: ``{(profile, method): overrides}``: mesh and steps of each profile.
+        theory: ``parameters -> {name: (delta, load)}``; the first curve is the reference.
+        openings: Sample openings [mm] for the pointwise errors.
+        jump: Compare branch-wise around an unstable drop (see metrics).
+        tolerances: Relative: ``"sample"`` (each sample opening), ``"sample_at"``
+            (``{opening: e or None}``, None: reported, not checked), ``"peak"`` (None: not
+            checked), ``"methods"`` (CDBBM-to-FE curve distance).
+        tolerance_source: Where each tolerance comes from.
+        cost_base: Overrides of the variant used for the accuracy–cost sweep.
+        cost: ``{(profile, method): [overrides per resolution level]}``.
+        delta_label: Axis label of Δ.
+        distance_from: Start of the distance range [mm].
+        notes: Paragraphs for the report section.
+    """
+
+    case: str
+    title: str
+    variants: tuple[Variant, ...]
+    figures: dict[str, str]
+    resolution: dict[tuple[str, str], dict[str, Any]]
+    theory: Callable[[dict[str, Any]], dict[str, tuple[np.ndarray, np.ndarray]]]
+    openings: tuple[float, ...]
+    jump: bool = False
+    tolerances: dict[str, Any] = field(default_factory=dict)
+    tolerance_source: str = ""
+    cost_base: dict[str, Any] = field(default_factory=dict)
+    cost: dict[tuple[str, str], list[dict[str, Any]]] = field(default_factory=dict)
+    delta_label: str = "Δ [mm]"
+    distance_from: float = 0.0
+    notes: tuple[str, ...] = ()
+
+
+@cache
+def _defaults(case: str) -> dict[str, Any]:
+    from cdbbm_fx.scene import create_scene
+
+    return create_scene(case).parameters()
+
+
+def case_defaults(case: str) -> dict[str, Any]:
+    """The case's default parameters (a copy)."""
+    return dict(_defaults(case))
+
+
+def _spec(case: str, method: str, overrides: dict[str, Any], label: str) -> RunSpec:
+    """A spec without the overrides that equal the defaults (so equal runs share a key)."""
+    d = _defaults(case)
+    kept = {k: v for k, v in overrides.items() if not (k in d and d[k] == v)}
+    return RunSpec.of(case, method, kept, label)
+
+
+def _profile(quick: bool) -> str:
+    return "quick" if quick else "full"
+
+
+def variant_spec(fc: FractureCase, v: Variant, method: str, quick: bool) -> RunSpec:
+    """The run of variant ``v`` with ``method`` at the profile's resolution."""
+    res = fc.resolution.get((_profile(quick), method), {})
+    return _spec(fc.case, method, {**res, **v.overrides}, f"{v.name}")
+
+
+def cost_specs(fc: FractureCase, method: str, quick: bool) -> list[RunSpec]:
+    """The accuracy–cost sweep's runs of ``method``."""
+    levels = fc.cost.get((_profile(quick), method), [])
+    return [_spec(fc.case, method, {**fc.cost_base, **lv},
+                  "cost " + " ".join(f"{k.split('.')[-1]}={v}" for k, v in lv.items()))
+            for lv in levels]
+
+
+def specs_for(fc: FractureCase, quick: bool) -> list[RunSpec]:
+    """Every run of the case in this profile (variants first, then the cost sweep)."""
+    specs = [variant_spec(fc, v, m, quick) for v in fc.variants for m in v.methods]
+    for method in ("cdbbm", "fem"):
+        specs += cost_specs(fc, method, quick)
+    return specs
+
+
+def estimate_wall_time(spec: RunSpec) -> float:
+    """Rough wall time of a run [s] for the first ETA (sub-blocks × steps, this machine)."""
+    p = {**_defaults(spec.case), **dict(spec.overrides)}
+    cells = (p["geometry.length"] / p["mesh.dx"]) * (2 * p["geometry.half_height"]
+                                                      / p["mesh.dy"])
+    if spec.method == "fem":
+        return 2.0 + 2.5e-3 * cells * (p.get("fem.steps", 150) / 150)
+    return 2.0 + 3.0e-4 * cells * p.get("loading.steps", 300)
+
+
+def _run_record(out: RunOutput) -> dict[str, Any]:
+    """The run's bookkeeping for results.json."""
+    s = out.summary
+    contact = s.get("contact") or {}
+    rec: dict[str, Any] = {
+        "folder": str(out.folder),
+        "status": out.status,
+        "reused": out.reused,
+        "parameters": s.get("parameters", dict(out.spec.overrides)),
+        "overrides": dict(out.spec.overrides),
+        "wall_time_s": out.wall_time_s,
+        "steps": s.get("steps"),
+        "sub_blocks": s.get("sub_blocks"),
+        "nonlinear_iterations": s.get("nonlinear_iterations", s.get("newton_iterations")),
+        "step_cuts": s.get("step_cuts", s.get("cuts")),
+        "open_close_iterations": contact.get("open_close_iterations"),
+        "max_penetration": contact.get("max_penetration"),
+        "penetration_tolerance": contact.get("penetration_tolerance"),
+        "max_energy_residual": s.get("max_energy_residual"),
+        "crack_length": s.get("crack_length", s.get("final_crack_length")),
+    }
+    if out.process.get("returncode") not in (None, 0):
+        rec["stderr"] = out.process.get("stderr", "")[-600:]
+    return rec
+
+
+def _curve(out: RunOutput, jump: bool) -> Curve | None:
+    if not out.ok or out.history["delta"].size < 2:
+        return None
+    return Curve.of(out.history["delta"], out.history["load"], jump=jump)
+
+
+def _theory_curves(fc: FractureCase, params: dict[str, Any]) -> dict[str, Curve]:
+    return {name: Curve.of(d, p, jump=fc.jump) for name, (d, p) in fc.theory(params).items()}
+
+
+def _checks(fc: FractureCase, v: Variant, err: dict[str, Any] | None,
+            methods: float | None) -> dict[str, Any]:
+    """Pass/fail of one run against the case's stated tolerances (None: not checked)."""
+    tol = fc.tolerances
+    out: dict[str, Any] = {}
+    if err is not None and v.lefm:
+        at = tol.get("sample_at") or {}
+        verdicts = [abs(smp["error"]) <= at.get(smp["delta"], tol["sample"])
+                    for smp in err["samples"]
+                    if "error" in smp and at.get(smp["delta"], tol["sample"]) is not None]
+        out["sample"] = all(verdicts) if verdicts else None
+        if tol.get("peak") is not None:
+            out["peak"] = abs(err["peak_error"]) <= tol["peak"]
+    if methods is not None and tol.get("methods") is not None:
+        out["methods"] = methods <= tol["methods"]
+    checked = [x for x in out.values() if x is not None]
+    out["pass"] = bool(checked) and all(checked)
+    return out
+
+
+def evaluate_case(fc: FractureCase, outputs: dict[str, RunOutput], quick: bool
+                  ) -> dict[str, Any]:
+    """Every number of the case's report section from the runs' outputs.
+
+    Returns:
+        ``variants`` (per variant and method: run record, history, errors against the
+        reference curve, against the other method, checks), ``theory`` (the curves of the
+        default parameters), ``cost`` (per method: rows, Pareto front, time to reach).
+    """
+    result: dict[str, Any] = {"case": fc.case, "title": fc.title, "profile": _profile(quick),
+                              "openings": list(fc.openings), "jump": fc.jump,
+                              "tolerances": fc.tolerances,
+                              "tolerance_source": fc.tolerance_source, "variants": {}}
+    theory_default = fc.theory(case_defaults(fc.case))
+    result["theory"] = {k: {"delta": d.tolist(), "load": p.tolist()}
+                        for k, (d, p) in theory_default.items()}
+    for v in fc.variants:
+        entry: dict[str, Any] = {"overrides": v.overrides, "figures": list(v.figures),
+                                 "lefm": v.lefm, "methods": {}}
+        curves: dict[str, Curve] = {}
+        for m in v.methods:
+            out = outputs[variant_spec(fc, v, m, quick).key]
+            rec = _run_record(out)
+            curve = _curve(out, fc.jump)
+            if curve is not None:
+                params = {**case_defaults(fc.case), **out.summary.get("parameters", {})}
+                theory = _theory_curves(fc, params)
+                ref_name = next(iter(theory))
+                rec["errors"] = compare_curves(curve, theory[ref_name], fc.openings,
+                                               lo=fc.distance_from)
+                rec["errors"]["reference"] = ref_name
+                rec["other_references"] = {
+                    name: compare_curves(curve, c, fc.openings, lo=fc.distance_from)
+                    for name, c in theory.items() if name != ref_name}
+                rec["history"] = {k: out.history[k].tolist()
+                                  for k in ("delta", "load", "crack_length")
+                                  if k in out.history}
+                curves[m] = curve
+            entry["methods"][m] = rec
+        if "cdbbm" in curves and "fem" in curves:
+            entry["cdbbm_vs_fem"] = compare_curves(curves["cdbbm"], curves["fem"],
+                                                   fc.openings, lo=fc.distance_from)
+        between = (entry.get("cdbbm_vs_fem") or {}).get("distance")
+        for m, rec in entry["methods"].items():
+            rec["checks"] = _checks(fc, v, rec.get("errors"), between)
+            if rec["status"] != "completed":
+                rec["checks"] = {"pass": False, "why": rec["status"]}
+        entry["flagged"] = _flag(entry)
+        result["variants"][v.name] = entry
+    result["cost"] = _cost(fc, outputs, quick)
+    return result
+
+
+def _flag(entry: dict[str, Any]) -> str | None:
+    """A CDBBM run far from both theory and the FE result (> 10 % distance) is flagged."""
+    cd = entry["methods"].get("cdbbm", {})
+    d_th = (cd.get("errors") or {}).get("distance")
+    d_fe = (entry.get("cdbbm_vs_fem") or {}).get("distance")
+    if d_th is not None and d_th > 0.10 and (d_fe is None or d_fe > 0.10):
+        return (f"CDBBM curve {100 * d_th:.1f} % from theory and "
+                + ("no FE result" if d_fe is None else f"{100 * d_fe:.1f} % from the FE"))
+    return None
+
+
+def pareto_front(rows: list[dict[str, Any]]) -> list[int]:
+    """Indices of the rows no other row beats in both wall time and error, by time."""
+    pts = [(r["wall_time_s"], r["error"], i) for i, r in enumerate(rows)
+           if r.get("error") is not None and r.get("wall_time_s") is not None]
+    front, best = [], np.inf
+    for t, e, i in sorted(pts):
+        if e < best:
+            front.append(i)
+            best = e
+    return front
+
+
+def time_to_reach(rows: list[dict[str, Any]], level: float) -> dict[str, Any]:
+    """The shortest wall time among the rows with error ≤ level, or why there is none."""
+    ok = [r for r in rows if r.get("error") is not None and r["error"] <= level
+          and r.get("wall_time_s") is not None]
+    if ok:
+        r = min(ok, key=lambda r: r["wall_time_s"])
+        return {"reached": True, "wall_time_s": r["wall_time_s"], "label": r["label"]}
+    errs = [r["error"] for r in rows if r.get("error") is not None]
+    return {"reached": False, "best_error": min(errs) if errs else None}
+
+
+def _cost(fc: FractureCase, outputs: dict[str, RunOutput], quick: bool) -> dict[str, Any]:
+    out: dict[str, Any] = {"base": fc.cost_base, "error": "curve distance to the "
+                           "reference analytical curve", "methods": {}}
+    for method in ("cdbbm", "fem"):
+        rows = []
+        for spec in cost_specs(fc, method, quick):
+            run = outputs[spec.key]
+            rec = _run_record(run)
+            row = {"label": spec.label, "overrides": dict(spec.overrides),
+                   "status": rec["status"], "wall_time_s": rec["wall_time_s"],
+                   "steps": rec["steps"], "sub_blocks": rec["sub_blocks"], "error": None,
+                   "peak_error": None}
+            curve = _curve(run, fc.jump)
+            if curve is not None:
+                params = {**case_defaults(fc.case), **run.summary.get("parameters", {})}
+                theory = _theory_curves(fc, params)
+                e = compare_curves(curve, next(iter(theory.values())), fc.openings,
+                                   lo=fc.distance_from)
+                row.update(error=e["distance"], peak_error=e["peak_error"],
+                           max_sample_error=e["max_sample_error"])
+            rows.append(row)
+        if rows:
+            out["methods"][method] = {
+                "rows": rows, "pareto": pareto_front(rows),
+                "time_to_reach": {f"{lv:g}": time_to_reach(rows, lv) for lv in LEVELS}}
+    return out
+
+
+def cost_table(cost: dict[str, Any]) -> list[list[str]]:
+    """Rows of the "time to reach" table: method, then one cell per level."""
+    rows = []
+    for method, data in cost["methods"].items():
+        cells = [method]
+        for lv in LEVELS:
+            t = data["time_to_reach"][f"{lv:g}"]
+            if t["reached"]:
+                cells.append(f"{t['wall_time_s']:.1f} s ({t['label'].removeprefix('cost ')})")
+            else:
+                best = t["best_error"]
+                cells.append("not reached" + ("" if best is None
+                                              else f" (best {100 * best:.2f} %)"))
+        rows.append(cells)
+    return rows

@@ -1,0 +1,143 @@
+# SPDX-License-Identifier: MIT
+"""Report sections of the fracture cases: variant tables, figures, pictures, cost, summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from .document import Document
+from .fracture import LEVELS, FractureCase, cost_table
+
+__all__ = ["cost_section", "fracture_section", "summary_rows"]
+
+
+def _pct(x: float | None, digits: int = 2) -> str:
+    return "—" if x is None else f"{100 * x:+.{digits}f} %"
+
+
+def _verdict(checks: dict[str, Any]) -> str:
+    if "why" in checks:
+        return "FAIL (" + str(checks["why"])[:60] + ")"
+    parts = [f"{k} {'ok' if v else 'FAIL'}" for k, v in checks.items()
+             if k != "pass" and v is not None]
+    if not parts:
+        return "not checked"
+    return ("pass" if checks["pass"] else "FAIL") + " (" + ", ".join(parts) + ")"
+
+
+def _samples(err: dict[str, Any]) -> str:
+    cells = []
+    for s in err["samples"]:
+        cells.append(f"{s['delta']:g}: " + (_pct(s["error"], 1) if "error" in s else "—"))
+    return ", ".join(cells)
+
+
+def _iterations(rec: dict[str, Any]) -> str:
+    out = f"{rec.get('nonlinear_iterations') or 0} / {rec.get('step_cuts') or 0}"
+    if rec.get("open_close_iterations") is not None:
+        out += f" / {rec['open_close_iterations']}"
+    return out
+
+
+def fracture_section(doc: Document, fc: FractureCase, data: dict[str, Any],
+                     figs: dict[str, Path], picture: dict[str, Any] | None) -> None:
+    """The section of one case: variants table, CDBBM-to-FE, figures, picture."""
+    doc.heading(fc.title)
+    for note in fc.notes:
+        doc.paragraph(note)
+    doc.paragraph(f"Tolerances ({fc.tolerance_source}). Errors are relative to the "
+                  f"reference curve; 'distance' is the normalised L1 curve distance "
+                  f"(verification/metrics.py), from Δ = {fc.distance_from:g} mm to the "
+                  f"shorter curve's end.")
+    rows = []
+    for name, v in data["variants"].items():
+        for method, rec in v["methods"].items():
+            err = rec.get("errors")
+            drop = ""
+            if err and err.get("drop_window"):
+                drop = f" (drop Δ {_pct(err.get('drop_delta_error'), 1)})"
+            rows.append([
+                name, method, rec["status"], rec.get("steps") or "—", _iterations(rec),
+                "—" if rec["wall_time_s"] is None else f"{rec['wall_time_s']:.1f}",
+                (_pct(err["peak_error"], 1) + drop) if err else "—",
+                _samples(err) if err else "—",
+                _pct(err["distance"]) if err else "—",
+                _pct((v.get("cdbbm_vs_fem") or {}).get("distance")) if method == "cdbbm"
+                else "",
+                _verdict(rec["checks"]),
+            ])
+    doc.table(["variant", "method", "status", "steps", "its / cuts / open–close",
+               "wall [s]", "peak error", "load error at Δ [mm]", "distance",
+               "CDBBM–FE distance", "check"], rows)
+    flagged = [f"{n}: {v['flagged']}" for n, v in data["variants"].items() if v["flagged"]]
+    if flagged:
+        doc.paragraph("**Flagged** (CDBBM far from both theory and the FE): "
+                      + "; ".join(flagged) + ".")
+    for key, path in figs.items():
+        doc.figure(path, fc.figures[key] + ": analytical curves (black), CDBBM (solid), "
+                   "FE reference (dashed).")
+    if picture:
+        if "path" in picture:
+            doc.figure(Path(picture["path"]),
+                       f"{picture['caption']} (like the paper's {picture['figure']}); red: "
+                       f"failed cohesive springs, orange: damaged, arrows: contact forces. "
+                       f"Coarse in-process run ({picture['wall_time_s']:.0f} s), crack "
+                       f"length {picture.get('crack_length') or 0:.2f} mm.")
+        else:
+            doc.paragraph(f"Picture not drawn: {picture.get('error')}.")
+
+
+def cost_section(doc: Document, cases: dict[str, dict[str, Any]], fig: Path | None,
+                 machine: dict[str, Any]) -> None:
+    """Accuracy against cost: every sweep row, the time-to-reach tables, the figure."""
+    doc.heading("What accuracy costs in time")
+    doc.paragraph(
+        f"Each case's resolution sweep (mesh size; for the CDBBM also the load-step count) "
+        f"on {machine['cores']} cores, {machine['cpu']}, runs two at a time. The error is "
+        f"the curve distance to the reference analytical curve; it cannot fall below the "
+        f"beam theory's own modelling error (2D compliance, root rotation), so a level "
+        f"that is not reached may be a limit of the theory, not of the method. Absolute "
+        f"times vary between machines (and with other load on this one); compare ratios.")
+    for name, data in cases.items():
+        cost = data.get("cost", {})
+        if not cost.get("methods"):
+            continue
+        doc.heading(name.upper(), 3)
+        rows = []
+        for method, c in cost["methods"].items():
+            front = set(c["pareto"])
+            for i, r in enumerate(c["rows"]):
+                rows.append([method, r["label"].removeprefix("cost "), r["status"],
+                             r.get("sub_blocks") or "—", r.get("steps") or "—",
+                             "—" if r["wall_time_s"] is None else f"{r['wall_time_s']:.1f}",
+                             _pct(r["error"]), _pct(r["peak_error"], 1),
+                             "yes" if i in front else ""])
+        doc.table(["method", "resolution", "status", "cells", "steps", "wall [s]",
+                   "distance", "peak error", "Pareto"], rows)
+        doc.table(["method"] + [f"time to {100 * lv:g} %" for lv in LEVELS], cost_table(cost))
+    if fig is not None:
+        doc.figure(fig, "Curve distance against the wall time of one run, log axes; lines: "
+                   "each method's Pareto front; dotted: 5, 2, 1 %.")
+
+
+def summary_rows(cases: dict[str, dict[str, Any]]) -> list[list[str]]:
+    """One row per case and method: runs, passes, worst errors, total run time."""
+    rows = []
+    for name, data in cases.items():
+        per: dict[str, list[dict[str, Any]]] = {}
+        for v in data["variants"].values():
+            for method, rec in v["methods"].items():
+                per.setdefault(method, []).append(rec)
+        for method, recs in per.items():
+            errs = [r["errors"] for r in recs if r.get("errors")]
+            peak = max((abs(e["peak_error"]) for e in errs), default=None)
+            dist = max((e["distance"] for e in errs if e["distance"] is not None),
+                       default=None)
+            wall = sum(r["wall_time_s"] or 0.0 for r in recs)
+            checked = [r["checks"]["pass"] for r in recs if _verdict(r["checks"])
+                       != "not checked"]
+            rows.append([name, method, len(recs), f"{sum(checked)}/{len(checked)}",
+                         "—" if peak is None else f"{100 * peak:.1f} %",
+                         "—" if dist is None else f"{100 * dist:.2f} %", f"{wall:.0f}"])
+    return rows

@@ -1,0 +1,200 @@
+# SPDX-License-Identifier: MIT
+"""Independent, resumable ``cdbbm run`` processes for the fracture studies (DCB, ENF, MMB).
+
+A :class:`RunSpec` names one run: case, method (``cdbbm`` or ``fem``) and overrides. Its
+output folder is derived from those three, so the same run requested by two sections (a
+sweep's middle variant and a cost-sweep level, say) runs once. :func:`run_all` starts the
+runs as separate processes, ``workers`` at a time (two on a 2-core machine), prints one
+line per finished run with an ETA, and skips a run whose ``summary.json`` already says
+``completed``: stopping the report and starting it again fills in only what is missing.
+One failing run loses nothing else; its status and stderr tail are kept.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["RunOutput", "RunSpec", "load_run", "run_all"]
+
+#: Seconds one run may take before it is stopped (a stuck run must not hold the report).
+TIMEOUT_S = 3600.0
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: ``cdbbm run CASE --method METHOD --set KEY=VALUE...``.
+
+    Attributes:
+        case: Built-in case name.
+        method: ``"cdbbm"`` or ``"fem"``.
+        overrides: Dotted parameter overrides (units of the parameter table).
+        label: Human-readable name for progress lines and tables.
+    """
+
+    case: str
+    method: str = "cdbbm"
+    overrides: tuple[tuple[str, Any], ...] = ()
+    label: str = ""
+
+    @classmethod
+    def of(cls, case: str, method: str = "cdbbm", overrides: dict[str, Any] | None = None,
+           label: str = "") -> RunSpec:
+        """Build a spec from a dict of overrides (order does not matter)."""
+        if method not in ("cdbbm", "fem"):
+            raise ValueError(f"method must be 'cdbbm' or 'fem', got {method!r}")
+        items = tuple(sorted((overrides or {}).items()))
+        return cls(case, method, items, label or ", ".join(f"{k}={v}" for k, v in items))
+
+    @property
+    def key(self) -> str:
+        """Folder name: case, method and a short hash of the overrides."""
+        text = json.dumps([self.case, self.method, list(self.overrides)], default=str)
+        digest = hashlib.sha1(text.encode()).hexdigest()[:10]
+        return f"{self.case}-{self.method}-{digest}"
+
+    def command(self, out: Path) -> list[str]:
+        """The ``cdbbm run`` command line writing into ``out``."""
+        cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", self.case, "--method",
+               self.method, "--out", str(out), "--quiet"]
+        for key, value in self.overrides:
+            cmd += ["--set", f"{key}={value}"]
+        return cmd
+
+
+@dataclass
+class RunOutput:
+    """What a finished (or failed) run left behind.
+
+    Attributes:
+        spec: The run.
+        folder: Its output folder.
+        status: ``summary.json``'s status, or ``"failed: ..."`` / ``"missing output"``.
+        summary: The parsed ``summary.json`` (empty when missing).
+        history: Columns of ``history.csv`` as arrays (empty when missing).
+        reused: True when a completed earlier run was reused.
+        process: Return code, stderr tail and process wall time [s] of this invocation.
+    """
+
+    spec: RunSpec
+    folder: Path
+    status: str
+    summary: dict[str, Any] = field(default_factory=dict)
+    history: dict[str, np.ndarray] = field(default_factory=dict)
+    reused: bool = False
+    process: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True when the run completed and left a history."""
+        return self.status == "completed" and "delta" in self.history
+
+    @property
+    def wall_time_s(self) -> float | None:
+        """The run's own wall time [s] (from its summary: excludes process start-up)."""
+        w = self.summary.get("wall_time_s")
+        return None if w is None else float(w)
+
+
+def load_run(spec: RunSpec, folder: Path) -> RunOutput:
+    """Read ``summary.json`` and ``history.csv`` of ``folder`` (no run)."""
+    try:
+        summary = json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError) as err:
+        return RunOutput(spec, folder, f"missing output: {err}")
+    history: dict[str, np.ndarray] = {}
+    try:
+        with open(folder / "history.csv", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(fh))
+        if rows:
+            for name in rows[0]:
+                try:
+                    history[name] = np.array([float(r[name]) for r in rows])
+                except (TypeError, ValueError):
+                    continue
+    except OSError:
+        pass
+    return RunOutput(spec, folder, str(summary.get("status", "unknown")), summary, history)
+
+
+def _execute(spec: RunSpec, folder: Path) -> RunOutput:
+    done = load_run(spec, folder)
+    if done.status == "completed":
+        done.reused = True
+        return done
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(spec.command(folder), capture_output=True, text=True,
+                              timeout=TIMEOUT_S)
+        info = {"returncode": proc.returncode, "stderr": proc.stderr[-2000:]}
+    except subprocess.TimeoutExpired:
+        info = {"returncode": None, "stderr": f"stopped after {TIMEOUT_S:g} s"}
+    info["process_time_s"] = time.perf_counter() - t0
+    out = load_run(spec, folder)
+    out.process = info
+    if out.status.startswith("missing") and info["returncode"] != 0:
+        last = (info["stderr"].strip().splitlines() or ["no message"])[-1]
+        out.status = f"failed: {last[:300]}"
+    return out
+
+
+def run_all(
+    specs: Sequence[RunSpec],
+    root: Path,
+    *,
+    workers: int = 2,
+    progress: Callable[[str], None] = print,
+    estimate_s: Callable[[RunSpec], float] | None = None,
+) -> dict[str, RunOutput]:
+    """Run every distinct spec (``workers`` processes at a time) and read its outputs.
+
+    Args:
+        specs: The runs; duplicates (same case, method and overrides) run once.
+        root: Parent folder of the runs' folders.
+        workers: Processes at a time.
+        progress: Where the per-run lines go.
+        estimate_s: Expected wall time of a run [s] for the first ETA (later ETAs scale
+            it by the measured/estimated ratio of the finished runs); None: average so far.
+
+    Returns:
+        ``{spec.key: RunOutput}`` in the order of ``specs``.
+    """
+    root.mkdir(parents=True, exist_ok=True)
+    first: dict[str, RunSpec] = {}
+    for s in specs:
+        first.setdefault(s.key, s)  # the first request names the run
+    unique = list(first.values())
+    est = {s.key: (estimate_s(s) if estimate_s else 1.0) for s in unique}
+    results: dict[str, RunOutput] = {}
+    t0 = time.perf_counter()
+    spent = {"measured": 0.0, "estimated": 0.0}
+    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+        futures = {pool.submit(_execute, s, root / s.key): s for s in unique}
+        for i, fut in enumerate(as_completed(futures), 1):
+            spec = futures[fut]
+            out = fut.result()
+            results[spec.key] = out
+            if not out.reused:
+                spent["measured"] += out.process.get("process_time_s", 0.0)
+                spent["estimated"] += est[spec.key]
+            left = sum(est[s.key] for s in unique if s.key not in results)
+            ratio = spent["measured"] / spent["estimated"] if spent["estimated"] else 1.0
+            eta = left * ratio / max(1, workers)
+            took = ("reused" if out.reused else
+                    f"{out.process.get('process_time_s', 0.0):6.1f} s")
+            elapsed = time.perf_counter() - t0
+            progress(f"  [{i:>3}/{len(unique)}] {spec.case:<4} {spec.method:<5} "
+                     f"{spec.label[:48]:<48} {out.status[:24]:<10} {took}  "
+                     f"elapsed {elapsed:5.0f} s, ETA {eta:5.0f} s")
+    return {s.key: results[s.key] for s in specs}
