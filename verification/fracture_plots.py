@@ -58,10 +58,12 @@ def plot_fracture_case(fc: FractureCase, data: dict[str, Any], root: Path) -> di
                 err = rec["errors"]["peak_error"]
                 ax.plot(h["delta"], h["load"], ls=ls, color=c, lw=1.4,
                         label=f"{method.upper()} {name} (peak {100 * err:+.1f} %)")
+        ends = [max(rec["history"]["delta"]) for n in names
+                for rec in data["variants"][n]["methods"].values() if "history" in rec]
         ax.set_xlabel(fc.delta_label)
         ax.set_ylabel("load P [N]")
         ax.set_title(title)
-        ax.set_xlim(left=0)
+        ax.set_xlim(0, 1.05 * max(ends) if ends else None)
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")

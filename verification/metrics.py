@@ -150,8 +150,10 @@ def load_at(curve: Curve, x: float, *, side: str = "auto") -> float | None:
         ``side="auto"``).
     """
     d, p = curve.delta, curve.load
-    if x < d[0] - 1e-12 or x > d[-1] + 1e-12:
+    slack = 1e-6 * max(abs(x), 1e-300)  # a run ending a rounding short of the last opening
+    if x < d[0] - slack or x > d[-1] + slack:
         return None
+    x = min(max(x, float(d[0])), float(d[-1]))
     if curve.drop is None:
         return float(np.interp(x, d, p))
     i0, i1 = curve.drop
