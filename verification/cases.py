@@ -20,7 +20,9 @@ Choices, documented here and in the report:
   Eq. 48 corrected); the reference is beam theory with the quadratic criterion (the
   cohesive law's), the linear criterion is drawn beside it. Plain beam theory ignores the
   root rotation: the pre-peak slope is ≈ 23 % stiffer than the 2D specimen
-  ((a0 + χh)³/a0³ ≈ 1.23, Williams' χ); that line is drawn too.
+  ((a0 + χh)³/a0³ ≈ 1.23, Williams' χ), and the peak sits at a smaller opening; the
+  corrected beam theory (:mod:`verification.analytic_corrected`, a ≤ L) is drawn and its
+  errors are reported beside the plain one's.
 * **Tolerances** are the acceptance figures of issues #3 (DCB: 2 % on the propagation
   branch Δ = 0.75–1.5 mm, 3 % at 0.5 mm) and #4 (ENF: 5 % on the branches, 8 % on the
   peak; MMB: 8 % on the peak and the propagation branch, so the two pre-peak MMB samples
@@ -35,14 +37,8 @@ from typing import Any
 import numpy as np
 
 from . import dcb as dcb_study
-from .analytic import (
-    dcb_curve,
-    enf_displacement_control_curve,
-    mmb_critical_load,
-    mmb_curve,
-    mmb_mouth_opening,
-    williams_chi,
-)
+from .analytic import dcb_curve, enf_displacement_control_curve, mmb_curve
+from .analytic_corrected import mmb_corrected_curve
 from .fracture import FractureCase, Variant
 
 __all__ = ["CASES", "DCB", "ENF", "MMB"]
@@ -77,20 +73,14 @@ def _mmb_theory(p: dict[str, Any]) -> Curves:
     for crit in ("quadratic", "linear"):
         d, load, _ = mmb_curve(criterion=crit, **kw)
         out[f"beam theory, {crit} criterion"] = (d, load)
-    # pre-crack line with Williams' root rotation (a0 → a0 + χh in the mode-I arm), up to
-    # the LEFM initiation load of the quadratic criterion: explains the pre-peak slope
-    geo = {"c": g_c(p), "L": g["length"] / 2, "h": g["h"], "B": g["B"], "E": g["E"]}
-    a_eff = g["a0"] + williams_chi(g["E"], p["material.nu"]) * g["h"]
-    p0 = float(mmb_critical_load(g["a0"], G_Ic=kw["G_Ic"], G_IIc=kw["G_IIc"], **geo))
-    k = float(mmb_mouth_opening(1.0, a_eff, **geo))
-    loads = np.linspace(0.0, p0, 20)
-    out["pre-crack, Williams root rotation"] = (k * loads, loads)
+    # corrected beam theory (root rotation, a ≤ L): explains the pre-peak slope and the
+    # shifted peak of the 2D specimen; drawn and reported, not the pass/fail reference
+    if g["a0"] < g["length"] / 2:
+        d, load, _ = mmb_corrected_curve(
+            **{k: g[k] for k in ("length", "a0", "h", "B", "E")}, nu=p["material.nu"],
+            G_Ic=kw["G_Ic"], G_IIc=kw["G_IIc"], lever_c=kw["lever_c"])
+        out["corrected beam theory (root rotation), quadratic"] = (d, load)
     return out
-
-
-def g_c(p: dict[str, Any]) -> float:
-    """The MMB lever arm c [mm] of a parameter set."""
-    return float(p["geometry.lever_c"])
 
 
 def _grid(levels: list[tuple[float, float, int | None]]) -> list[dict[str, Any]]:
@@ -115,7 +105,7 @@ def _dcb_variants() -> tuple[Variant, ...]:
 
 DCB = FractureCase(
     case="dcb",
-    title="DCB, mode I (paper Sec. 7.2, Figs. 13–15, Table 2)",
+    title="DCB: every run's metrics, both methods (paper Sec. 7.2)",
     variants=_dcb_variants(),
     figures={},  # Figs. 14–15 and Table 2 are drawn by the DCB section (verification/dcb.py)
     resolution={},  # the DCB study's runs (verification/dcb.py) at the default resolution
@@ -227,8 +217,11 @@ MMB = FractureCase(
            "and those runs are checked against the other method only; the σc = 50, "
            "τc = 100 MPa variant is checked against theory.",
            "The pre-peak slope of the 2D specimen is below plain beam theory by Williams' "
-           "root rotation ((a0 + χh)³/a0³ ≈ 1.23); the dotted line is that corrected "
-           "pre-crack line. The 0.25 and 0.5 mm samples measure this modelling gap.",),
+           "root rotation ((a0 + χh)³/a0³ ≈ 1.23), which also moves the peak to a larger "
+           "opening; the dotted curve is the corrected beam theory (a + χh for mode I, "
+           "a + 0.42χh for mode II, Reeder & Crews; up to a = L). The pass/fail reference "
+           "stays the plain theory the paper uses; results.json also has every run's "
+           "errors against the corrected curve (other_references).",),
 )
 
 #: The fracture cases by name.

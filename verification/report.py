@@ -386,8 +386,6 @@ def run_verification(
         for name, fc in fracture.items():
             part = Document("")
             figs = plot_fracture_case(fc, evaluated[name], out)
-            if name == "dcb":  # the DCB section above has its figures and Table 2
-                part.heading("DCB: metrics of every run", 3)
             fracture_section(part, fc, evaluated[name], figs, shots.get(name))
             sections.append(part)
         part = Document("")

@@ -9,9 +9,9 @@ from dataclasses import replace
 import pytest
 
 from verification.cases import ENF
+from verification.document import Document
 from verification.fracture import Variant, specs_for
 from verification.fracture_report import cost_section, fracture_section, summary_rows
-from verification.document import Document
 from verification.report import machine_info, run_fracture_cases
 
 TINY_CDBBM = {"mesh.dx": 1.2, "mesh.dy": 0.5, "loading.steps": 20}

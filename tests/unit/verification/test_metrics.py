@@ -103,7 +103,7 @@ def test_shifted_drop_counts_once():
 
 def test_branch_errors_are_seen():
     ref = _enf()
-    i0, i1 = ref.drop
+    _, i1 = ref.drop
     low = Curve(ref.delta, np.where(np.arange(ref.load.size) >= i1, 0.95, 1.0) * ref.load,
                 ref.drop)
     out = compare_curves(low, ref, (0.3, 1.0))
