@@ -13,13 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache
 from typing import Any
 
 import numpy as np
 
 from .metrics import Curve, compare_curves
-from .runner import RunOutput, RunSpec
+from .runner import RunOutput, RunSpec, case_defaults
 
 __all__ = [
     "FractureCase",
@@ -97,23 +96,8 @@ class FractureCase:
     notes: tuple[str, ...] = ()
 
 
-@cache
-def _defaults(case: str) -> dict[str, Any]:
-    from cdbbm_fx.scene import create_scene
-
-    return create_scene(case).parameters()
-
-
-def case_defaults(case: str) -> dict[str, Any]:
-    """The case's default parameters (a copy)."""
-    return dict(_defaults(case))
-
-
 def _spec(case: str, method: str, overrides: dict[str, Any], label: str) -> RunSpec:
-    """A spec without the overrides that equal the defaults (so equal runs share a key)."""
-    d = _defaults(case)
-    kept = {k: v for k, v in overrides.items() if not (k in d and d[k] == v)}
-    return RunSpec.of(case, method, kept, label)
+    return RunSpec.of(case, method, overrides, label)
 
 
 def _profile(quick: bool) -> str:
@@ -144,7 +128,7 @@ def specs_for(fc: FractureCase, quick: bool) -> list[RunSpec]:
 
 def estimate_wall_time(spec: RunSpec) -> float:
     """Rough wall time of a run [s] for the first ETA (sub-blocks × steps, this machine)."""
-    p = {**_defaults(spec.case), **dict(spec.overrides)}
+    p = {**case_defaults(spec.case), **dict(spec.overrides)}
     cells = (p["geometry.length"] / p["mesh.dx"]) * (2 * p["geometry.half_height"]
                                                       / p["mesh.dy"])
     if spec.method == "fem":

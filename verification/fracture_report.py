@@ -72,7 +72,7 @@ def fracture_section(doc: Document, fc: FractureCase, data: dict[str, Any],
                "CDBBM–FE distance", "check"], rows)
     flagged = [f"{n}: {v['flagged']}" for n, v in data["variants"].items() if v["flagged"]]
     if flagged:
-        doc.paragraph("**Flagged** (CDBBM far from both theory and the FE): "
+        doc.paragraph("FLAGGED (CDBBM far from both theory and the FE): "
                       + "; ".join(flagged) + ".")
     for key, path in figs.items():
         doc.figure(path, fc.figures[key] + ": analytical curves (black), CDBBM (solid), "

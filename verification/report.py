@@ -366,21 +366,23 @@ def run_verification(
         part = Document("")
         _cantilever_section(part, data, _plot_cantilever(data, out))
         sections.append(part)
+    fracture = {n: FRACTURE_CASES[n] for n in wanted if n in FRACTURE_CASES}
+    evaluated: dict[str, Any] = {}
+    if fracture:  # one pool for every fracture run (the DCB study's runs included)
+        print(f"fracture runs ({', '.join(fracture)}; variants, both methods, cost "
+              f"sweeps; two at a time):", flush=True)
+        evaluated = run_fracture_cases(fracture, quick=quick, root=runs)
+        results["fracture"] = evaluated
+        write_json_atomic(out / "results.json", results)
     if "dcb" in wanted:
-        print("dcb study (independent runs, two at a time):", flush=True)
+        print("dcb study (Table 2; the runs above are reused):", flush=True)
         data = run_dcb_study(quick=quick, root=runs)
         results["cases"]["dcb"] = data
         write_json_atomic(out / "results.json", results)
         part = Document("")
         _dcb_section(part, data, _plot_dcb(data, out))
         sections.append(part)
-    fracture = {n: FRACTURE_CASES[n] for n in wanted if n in FRACTURE_CASES}
     if fracture:
-        print(f"fracture runs ({', '.join(fracture)}; variants, both methods, cost "
-              f"sweeps; two at a time):", flush=True)
-        evaluated = run_fracture_cases(fracture, quick=quick, root=runs)
-        results["fracture"] = evaluated
-        write_json_atomic(out / "results.json", results)
         shots = draw_pictures(list(fracture), out) if pictures else {}
         results["pictures"] = shots
         for name, fc in fracture.items():
@@ -391,10 +393,22 @@ def run_verification(
         part = Document("")
         cost_section(part, evaluated, plot_cost(evaluated, out), m)
         sections.append(part)
+    rows = summary_rows(evaluated)
+    if "cantilever" in results["cases"]:
+        fig9 = results["cases"]["cantilever"]["fig9"]
+        default = next(r for r in fig9 if r["variant"] == "rect-edge")
+        rows.insert(0, ["cantilever", "cdbbm", len(fig9),
+                        f"{int(abs(default['relative_error']) < 0.01)}/1 (default layout, "
+                        f"tip error {100 * default['relative_error']:+.2f} %, tolerance 1 %)",
+                        "", "", f"{sum(r['wall_time_s'] for r in fig9):.0f}"])
+    if rows:
         summary = Document("")
         summary.heading("Summary")
         summary.table(["case", "method", "runs", "pass", "worst |peak error|",
-                       "worst distance", "run time [s]"], summary_rows(evaluated))
+                       "worst distance", "run time [s]"], rows)
+        summary.paragraph("pass: runs within every tolerance checked for them (see each "
+                          "section for the tolerances and their source); runs whose checks "
+                          "do not apply are not counted.")
         doc.blocks[summary_at:summary_at] = summary.blocks
     for part in sections:
         doc.blocks += part.blocks

@@ -21,12 +21,30 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["RunOutput", "RunSpec", "load_run", "run_all"]
+__all__ = ["RunOutput", "RunSpec", "case_defaults", "load_run", "run_all"]
+
+@cache
+def _defaults(case: str) -> dict[str, Any]:
+    from cdbbm_fx.scene import create_scene
+
+    return create_scene(case).parameters()
+
+
+def case_defaults(case: str) -> dict[str, Any]:
+    """The default parameters of a built-in case (a copy; ``{}`` for an unknown case)."""
+    from cdbbm_fx.params import ParameterError
+
+    try:
+        return dict(_defaults(case))
+    except ParameterError:
+        return {}
+
 
 #: Seconds one run may take before it is stopped (a stuck run must not hold the report).
 TIMEOUT_S = 3600.0
@@ -51,10 +69,16 @@ class RunSpec:
     @classmethod
     def of(cls, case: str, method: str = "cdbbm", overrides: dict[str, Any] | None = None,
            label: str = "") -> RunSpec:
-        """Build a spec from a dict of overrides (order does not matter)."""
+        """Build a spec from a dict of overrides (order does not matter).
+
+        Overrides equal to the case's defaults are dropped, so that equal runs share one
+        key (and one folder) however they were requested.
+        """
         if method not in ("cdbbm", "fem"):
             raise ValueError(f"method must be 'cdbbm' or 'fem', got {method!r}")
-        items = tuple(sorted((overrides or {}).items()))
+        defaults = case_defaults(case)
+        items = tuple(sorted((k, v) for k, v in (overrides or {}).items()
+                             if not (k in defaults and defaults[k] == v)))
         return cls(case, method, items, label or ", ".join(f"{k}={v}" for k, v in items))
 
     @property
