@@ -147,6 +147,7 @@ def _run_record(out: RunOutput) -> dict[str, Any]:
         "parameters": s.get("parameters", dict(out.spec.overrides)),
         "overrides": dict(out.spec.overrides),
         "wall_time_s": out.wall_time_s,
+        "cpu_time_s": out.process.get("cpu_time_s"),
         "steps": s.get("steps"),
         "sub_blocks": s.get("sub_blocks"),
         "nonlinear_iterations": s.get("nonlinear_iterations", s.get("newton_iterations")),
@@ -289,6 +290,7 @@ def _cost(fc: FractureCase, outputs: dict[str, RunOutput], quick: bool) -> dict[
             rec = _run_record(run)
             row = {"label": spec.label, "overrides": dict(spec.overrides),
                    "status": rec["status"], "wall_time_s": rec["wall_time_s"],
+                   "cpu_time_s": rec["cpu_time_s"],
                    "steps": rec["steps"], "sub_blocks": rec["sub_blocks"], "error": None,
                    "peak_error": None}
             curve = _curve(run, fc.jump)

@@ -98,7 +98,10 @@ def cost_section(doc: Document, cases: dict[str, dict[str, Any]], fig: Path | No
         f"the curve distance to the reference analytical curve; it cannot fall below the "
         f"beam theory's own modelling error (2D compliance, root rotation), so a level "
         f"that is not reached may be a limit of the theory, not of the method. Absolute "
-        f"times vary between machines (and with other load on this one); compare ratios.")
+        f"times vary between machines (and with other load on this one); compare ratios. "
+        f"'wall' is the run's own wall time (its summary); 'process CPU' is the whole "
+        f"process's user + system time (start-up and form compilation included), close to "
+        f"what the run takes on an idle core.")
     for name, data in cases.items():
         cost = data.get("cost", {})
         if not cost.get("methods"):
@@ -111,10 +114,11 @@ def cost_section(doc: Document, cases: dict[str, dict[str, Any]], fig: Path | No
                 rows.append([method, r["label"].removeprefix("cost "), r["status"],
                              r.get("sub_blocks") or "—", r.get("steps") or "—",
                              "—" if r["wall_time_s"] is None else f"{r['wall_time_s']:.1f}",
+                             "—" if r.get("cpu_time_s") is None else f"{r['cpu_time_s']:.1f}",
                              _pct(r["error"]), _pct(r["peak_error"], 1),
                              "yes" if i in front else ""])
         doc.table(["method", "resolution", "status", "cells", "steps", "wall [s]",
-                   "distance", "peak error", "Pareto"], rows)
+                   "process CPU [s]", "distance", "peak error", "Pareto"], rows)
         doc.table(["method"] + [f"time to {100 * lv:g} %" for lv in LEVELS], cost_table(cost))
     if fig is not None:
         doc.figure(fig, "Curve distance against the wall time of one run, log axes; lines: "

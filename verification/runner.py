@@ -15,8 +15,10 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import os
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -108,7 +110,9 @@ class RunOutput:
         summary: The parsed ``summary.json`` (empty when missing).
         history: Columns of ``history.csv`` as arrays (empty when missing).
         reused: True when a completed earlier run was reused.
-        process: Return code, stderr tail and process wall time [s] of this invocation.
+        process: Return code, stderr tail, process wall time and the child's CPU time
+            (user + system) [s] of this invocation; the CPU time is what the run would
+            take on an idle core, whatever else the machine was doing.
     """
 
     spec: RunSpec
@@ -156,15 +160,32 @@ def _execute(spec: RunSpec, folder: Path) -> RunOutput:
     done = load_run(spec, folder)
     if done.status == "completed":
         done.reused = True
+        try:  # what the run that made it measured
+            done.process = json.loads((folder / "process.json").read_text())
+        except (OSError, ValueError):
+            pass
         return done
     t0 = time.perf_counter()
-    try:
-        proc = subprocess.run(spec.command(folder), capture_output=True, text=True,
-                              timeout=TIMEOUT_S)
-        info = {"returncode": proc.returncode, "stderr": proc.stderr[-2000:]}
-    except subprocess.TimeoutExpired:
-        info = {"returncode": None, "stderr": f"stopped after {TIMEOUT_S:g} s"}
+    folder.mkdir(parents=True, exist_ok=True)
+    log = folder / "stderr.txt"
+    with open(log, "w", encoding="utf-8") as err:
+        proc = subprocess.Popen(spec.command(folder), stdout=subprocess.DEVNULL, stderr=err)
+        timer = threading.Timer(TIMEOUT_S, proc.kill)  # a stuck run must not hold the report
+        timer.start()
+        try:
+            _, status, usage = os.wait4(proc.pid, 0)  # the child's own CPU time
+        finally:
+            timer.cancel()
+        proc.returncode = os.waitstatus_to_exitcode(status)
+    info: dict[str, Any] = {
+        "returncode": proc.returncode,
+        "stderr": log.read_text(encoding="utf-8", errors="replace")[-2000:],
+        "cpu_time_s": usage.ru_utime + usage.ru_stime,
+    }
+    if proc.returncode == -9:
+        info["stderr"] += f"\nstopped after {TIMEOUT_S:g} s"
     info["process_time_s"] = time.perf_counter() - t0
+    (folder / "process.json").write_text(json.dumps(info), encoding="utf-8")
     out = load_run(spec, folder)
     out.process = info
     if out.status.startswith("missing") and info["returncode"] != 0:
@@ -210,13 +231,14 @@ def run_all(
             out = fut.result()
             results[spec.key] = out
             if not out.reused:
-                spent["measured"] += out.process.get("process_time_s", 0.0)
+                spent["measured"] += out.process["process_time_s"]
                 spent["estimated"] += est[spec.key]
             left = sum(est[s.key] for s in unique if s.key not in results)
             ratio = spent["measured"] / spent["estimated"] if spent["estimated"] else 1.0
             eta = left * ratio / max(1, workers)
             took = ("reused" if out.reused else
-                    f"{out.process.get('process_time_s', 0.0):6.1f} s")
+                    f"{out.process['process_time_s']:6.1f} s "
+                    f"(CPU {out.process['cpu_time_s']:5.1f} s)")
             elapsed = time.perf_counter() - t0
             progress(f"  [{i:>3}/{len(unique)}] {spec.case:<4} {spec.method:<5} "
                      f"{spec.label[:48]:<48} {out.status[:24]:<10} {took}  "

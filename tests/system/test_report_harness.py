@@ -66,3 +66,12 @@ def test_tiny_profile_runs_resumes_and_reports(tiny, tmp_path):
     assert sum("reused" in line for line in again) == 2
     assert (data2["enf"]["variants"]["tau_c=180"]["methods"]["cdbbm"]["errors"]
             == entry["methods"]["cdbbm"]["errors"])
+
+
+def test_verify_rejects_an_unknown_case(tmp_path, capsys):
+    from cdbbm_fx.cli import main
+
+    assert main(["verify", "beam", "--quick", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown case 'beam'" in err and "enf" in err
+    assert not (tmp_path / "runs").exists()
