@@ -16,6 +16,7 @@ import csv
 import hashlib
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -50,6 +51,18 @@ def case_defaults(case: str) -> dict[str, Any]:
 
 #: Seconds one run may take before it is stopped (a stuck run must not hold the report).
 TIMEOUT_S = 3600.0
+
+#: Runs in progress, stopped when the report is interrupted.
+_LIVE: set[subprocess.Popen[bytes]] = set()
+
+
+def _stop_live() -> None:
+    for proc in list(_LIVE):
+        proc.kill()
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise SystemExit(128 + signum)
 
 
 @dataclass(frozen=True)
@@ -170,12 +183,14 @@ def _execute(spec: RunSpec, folder: Path) -> RunOutput:
     log = folder / "stderr.txt"
     with open(log, "w", encoding="utf-8") as err:
         proc = subprocess.Popen(spec.command(folder), stdout=subprocess.DEVNULL, stderr=err)
+        _LIVE.add(proc)
         timer = threading.Timer(TIMEOUT_S, proc.kill)  # a stuck run must not hold the report
         timer.start()
         try:
             _, status, usage = os.wait4(proc.pid, 0)  # the child's own CPU time
         finally:
             timer.cancel()
+            _LIVE.discard(proc)
         proc.returncode = os.waitstatus_to_exitcode(status)
     info: dict[str, Any] = {
         "returncode": proc.returncode,
@@ -222,9 +237,25 @@ def run_all(
     unique = list(first.values())
     est = {s.key: (estimate_s(s) if estimate_s else 1.0) for s in unique}
     results: dict[str, RunOutput] = {}
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main else None
+    try:
+        _pool(unique, root, workers, est, results, progress)
+    except BaseException:  # interrupted: stop the runs in progress (completed ones stay)
+        _stop_live()
+        raise
+    finally:
+        if main:
+            signal.signal(signal.SIGTERM, previous)
+    return {s.key: results[s.key] for s in specs}
+
+
+def _pool(unique: list[RunSpec], root: Path, workers: int, est: dict[str, float],
+          results: dict[str, RunOutput], progress: Callable[[str], None]) -> None:
     t0 = time.perf_counter()
     spent = {"measured": 0.0, "estimated": 0.0}
-    with ThreadPoolExecutor(max_workers=max(1, workers)) as pool:
+    pool = ThreadPoolExecutor(max_workers=max(1, workers))
+    try:
         futures = {pool.submit(_execute, s, root / s.key): s for s in unique}
         for i, fut in enumerate(as_completed(futures), 1):
             spec = futures[fut]
@@ -243,4 +274,7 @@ def run_all(
             progress(f"  [{i:>3}/{len(unique)}] {spec.case:<4} {spec.method:<5} "
                      f"{spec.label[:48]:<48} {out.status[:24]:<10} {took}  "
                      f"elapsed {elapsed:5.0f} s, ETA {eta:5.0f} s")
-    return {s.key: results[s.key] for s in specs}
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
