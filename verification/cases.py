@@ -46,17 +46,18 @@ __all__ = ["CASES", "DCB", "ENF", "MMB"]
 Curves = dict[str, tuple[np.ndarray, np.ndarray]]
 
 
-def _geo(p: dict[str, Any]) -> dict[str, float]:
+def _geo(p: dict[str, Any]) -> dict[str, Any]:
     return {"length": p["geometry.length"], "a0": p["geometry.a0"],
             "h": p["geometry.half_height"], "B": p["geometry.thickness"],
             "E": p["material.E"]}
 
 
 def _dcb_theory(p: dict[str, Any]) -> Curves:
-    kw = {**_geo(p), "nu": p["material.nu"], "G_Ic": p["cohesive.G_Ic"],
-          "max_delta": p["loading.max_delta"]}
-    return {"beam theory": dcb_curve(**kw),
-            "beam theory, root rotation": dcb_curve(**kw, root_rotation=True)}
+    kw: dict[str, Any] = {**_geo(p), "nu": p["material.nu"], "G_Ic": p["cohesive.G_Ic"],
+                          "max_delta": p["loading.max_delta"]}
+    plain, corrected = dcb_curve(**kw), dcb_curve(**kw, root_rotation=True)
+    return {"beam theory": (plain[0], plain[1]),
+            "beam theory, root rotation": (corrected[0], corrected[1])}
 
 
 def _enf_theory(p: dict[str, Any]) -> Curves:

@@ -125,7 +125,7 @@ def cost_section(doc: Document, cases: dict[str, dict[str, Any]], fig: Path | No
                    "each method's Pareto front; dotted: 5, 2, 1 %.")
 
 
-def summary_rows(cases: dict[str, dict[str, Any]]) -> list[list[str]]:
+def summary_rows(cases: dict[str, dict[str, Any]]) -> list[list[Any]]:
     """One row per case and method: runs, passes, worst errors, total run time."""
     rows = []
     for name, data in cases.items():

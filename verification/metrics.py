@@ -171,10 +171,10 @@ def load_at(curve: Curve, x: float, *, side: str = "auto") -> float | None:
 
 def peak_error(load: npt.ArrayLike, reference: npt.ArrayLike) -> float:
     """``max P / max P_ref − 1``."""
-    ref = float(np.max(reference))
+    ref = float(np.max(np.asarray(reference, dtype=np.float64)))
     if ref <= 0:
         raise ValueError("the reference curve has no positive load")
-    return float(np.max(load)) / ref - 1.0
+    return float(np.max(np.asarray(load, dtype=np.float64))) / ref - 1.0
 
 
 def _windows(curve: Curve, ref: Curve) -> tuple[float, float, tuple[float, float] | None]:

@@ -64,7 +64,7 @@ def draw_pictures(cases: list[str], root: Path,
             model = CDBBMModel(create_scene(case, spec["overrides"]))
             result = model.run(None)
             sp = model.specimen
-            assert sp is not None
+            assert sp is not None and result.unknowns is not None
             screenshot_fracture(model.ctx, result.unknowns, path, cohesive=sp.cohesive,
                                 contact=sp.contact, scale=spec["scale"], field=spec["field"],
                                 title=f"{case.upper()} ({spec['figure']})")

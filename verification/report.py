@@ -393,7 +393,7 @@ def run_verification(
         part = Document("")
         cost_section(part, evaluated, plot_cost(evaluated, out), m)
         sections.append(part)
-    rows = summary_rows(evaluated)
+    rows: list[list[Any]] = summary_rows(evaluated)
     if "cantilever" in results["cases"]:
         fig9 = results["cases"]["cantilever"]["fig9"]
         default = next(r for r in fig9 if r["variant"] == "rect-edge")
