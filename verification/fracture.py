@@ -289,6 +289,7 @@ def _cost(fc: FractureCase, outputs: dict[str, RunOutput], quick: bool) -> dict[
             run = outputs[spec.key]
             rec = _run_record(run)
             row = {"label": spec.label, "overrides": dict(spec.overrides),
+                   "folder": rec["folder"],
                    "status": rec["status"], "wall_time_s": rec["wall_time_s"],
                    "cpu_time_s": rec["cpu_time_s"],
                    "steps": rec["steps"], "sub_blocks": rec["sub_blocks"], "error": None,

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import platform
+import resource
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -282,6 +283,24 @@ def _dcb_section(doc: Document, data: dict[str, Any], figs: dict[str, Path]) -> 
             doc.figure(figs[key], caption)
 
 
+def _cpu_budget(results: dict[str, Any], cpu0: Any) -> dict[str, Any]:
+    """CPU time of the runs and of this process: what the report costs on idle cores."""
+    now = resource.getrusage(resource.RUSAGE_SELF)
+    own = (now.ru_utime - cpu0.ru_utime) + (now.ru_stime - cpu0.ru_stime)
+    seen: dict[str, float] = {}
+    for data in results.get("fracture", {}).values():
+        recs = [r for v in data["variants"].values() for r in v["methods"].values()]
+        recs += [r for m in data["cost"]["methods"].values() for r in m["rows"]]
+        for r in recs:
+            if r.get("cpu_time_s") is not None:
+                seen[str(r.get("folder", r.get("label")))] = r["cpu_time_s"]
+    runs = sum(seen.values())
+    return {"runs": len(seen), "runs_cpu_s": runs, "report_cpu_s": own,
+            "estimated_idle_wall_s": runs / 2 + own,
+            "note": "an estimate for 2 idle cores: the run processes' CPU time over two "
+            "workers plus the report process's own CPU time"}
+
+
 #: Cases of the report, in order (``blocks`` is a contact test scene, not a paper case).
 REPORT_CASES = ("cantilever", "dcb", "enf", "mmb")
 
@@ -336,6 +355,7 @@ def run_verification(
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs"
     t0 = time.perf_counter()
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF)
     results: dict[str, Any] = {
         "cdbbm_fx": __version__,
         "profile": "quick" if quick else "full",
@@ -413,7 +433,14 @@ def run_verification(
     for part in sections:
         doc.blocks += part.blocks
     results["wall_time_s"] = time.perf_counter() - t0
-    doc.paragraph(f"Report generated in {results['wall_time_s']:.1f} s.")
+    results["cpu"] = _cpu_budget(results, cpu0)
+    c = results["cpu"]
+    doc.paragraph(
+        f"Report generated in {results['wall_time_s']:.1f} s on this machine. CPU time: "
+        f"{c['runs_cpu_s']:.0f} s in the {c['runs']} run processes (made now; reused runs "
+        f"count with the CPU time of the run that made them), {c['report_cpu_s']:.0f} s in "
+        f"the report process (in-process studies, pictures, figures); on 2 idle cores "
+        f"that is about {c['estimated_idle_wall_s']:.0f} s (runs two at a time).")
     write_json_atomic(out / "results.json", results)
     md, page = doc.write(out)
     print(f"wrote {md}, {page}, {out / 'results.json'} ({results['wall_time_s']:.1f} s)")
