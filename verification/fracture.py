@@ -257,43 +257,56 @@ def _flag(entry: dict[str, Any]) -> str | None:
     return None
 
 
-def pareto_front(rows: list[dict[str, Any]]) -> list[int]:
-    """Indices of the rows no other row beats in both wall time and error, by time."""
-    pts = [(r["wall_time_s"], r["error"], i) for i, r in enumerate(rows)
-           if r.get("error") is not None and r.get("wall_time_s") is not None]
+def pareto_front(rows: list[dict[str, Any]], error: str = "error") -> list[int]:
+    """Indices of the rows no other row beats in both time (``time_s``) and ``error``."""
+    pts = [(r["time_s"], r[error], i) for i, r in enumerate(rows)
+           if r.get(error) is not None and r.get("time_s") is not None]
     front, best = [], np.inf
-    for t, e, i in sorted(pts):
+    for _, e, i in sorted(pts):
         if e < best:
             front.append(i)
             best = e
     return front
 
 
-def time_to_reach(rows: list[dict[str, Any]], level: float) -> dict[str, Any]:
-    """The shortest wall time among the rows with error ≤ level, or why there is none."""
-    ok = [r for r in rows if r.get("error") is not None and r["error"] <= level
-          and r.get("wall_time_s") is not None]
+def time_to_reach(rows: list[dict[str, Any]], level: float,
+                  error: str = "error") -> dict[str, Any]:
+    """The shortest time (``time_s``) among the rows with ``error`` ≤ level, or the best."""
+    ok = [r for r in rows if r.get(error) is not None and r[error] <= level
+          and r.get("time_s") is not None]
     if ok:
-        r = min(ok, key=lambda r: r["wall_time_s"])
-        return {"reached": True, "wall_time_s": r["wall_time_s"], "label": r["label"]}
-    errs = [r["error"] for r in rows if r.get("error") is not None]
+        r = min(ok, key=lambda r: r["time_s"])
+        return {"reached": True, "time_s": r["time_s"], "label": r["label"]}
+    errs = [r[error] for r in rows if r.get(error) is not None]
     return {"reached": False, "best_error": min(errs) if errs else None}
 
 
+#: What the accuracy–cost sweeps measure.
+COST_NOTE = (
+    "time_s: the run process's CPU time (user + system, start-up included), about what the "
+    "run takes on an idle core; the wall time is kept beside it (on a shared machine it "
+    "measures the other load too); falls back to the wall time when the CPU time is "
+    "missing. error: curve distance to the reference analytical curve; error_fe: curve "
+    "distance to the finest completed FE run of the sweep (mesh convergence, free of the "
+    "beam theory's own modelling error)."
+)
+
+
 def _cost(fc: FractureCase, outputs: dict[str, RunOutput], quick: bool) -> dict[str, Any]:
-    out: dict[str, Any] = {"base": fc.cost_base, "error": "curve distance to the "
-                           "reference analytical curve", "methods": {}}
+    out: dict[str, Any] = {"base": fc.cost_base, "note": COST_NOTE, "methods": {}}
+    curves: dict[tuple[str, int], Curve] = {}
+    all_rows: dict[str, list[dict[str, Any]]] = {}
     for method in ("cdbbm", "fem"):
         rows = []
-        for spec in cost_specs(fc, method, quick):
+        for i, spec in enumerate(cost_specs(fc, method, quick)):
             run = outputs[spec.key]
             rec = _run_record(run)
+            time_s = rec["cpu_time_s"] if rec["cpu_time_s"] is not None else rec["wall_time_s"]
             row = {"label": spec.label, "overrides": dict(spec.overrides),
-                   "folder": rec["folder"],
-                   "status": rec["status"], "wall_time_s": rec["wall_time_s"],
-                   "cpu_time_s": rec["cpu_time_s"],
-                   "steps": rec["steps"], "sub_blocks": rec["sub_blocks"], "error": None,
-                   "peak_error": None}
+                   "folder": rec["folder"], "status": rec["status"],
+                   "wall_time_s": rec["wall_time_s"], "cpu_time_s": rec["cpu_time_s"],
+                   "time_s": time_s, "steps": rec["steps"], "sub_blocks": rec["sub_blocks"],
+                   "error": None, "error_fe": None, "peak_error": None}
             curve = _curve(run, fc.jump)
             if curve is not None:
                 params = {**case_defaults(fc.case), **run.summary.get("parameters", {})}
@@ -302,26 +315,43 @@ def _cost(fc: FractureCase, outputs: dict[str, RunOutput], quick: bool) -> dict[
                                    lo=fc.distance_from)
                 row.update(error=e["distance"], peak_error=e["peak_error"],
                            max_sample_error=e["max_sample_error"])
+                curves[(method, i)] = curve
             rows.append(row)
+        all_rows[method] = rows
+    fem_done = [(r["sub_blocks"] or 0, i) for i, r in enumerate(all_rows.get("fem", []))
+                if ("fem", i) in curves]
+    ref = ("fem", max(fem_done)[1]) if fem_done else None
+    if ref is not None:
+        out["fe_reference"] = all_rows["fem"][ref[1]]["label"]
+        for (method, i), curve in curves.items():
+            if (method, i) != ref:
+                all_rows[method][i]["error_fe"] = compare_curves(
+                    curve, curves[ref], lo=fc.distance_from)["distance"]
+    for method, rows in all_rows.items():
         if rows:
             out["methods"][method] = {
                 "rows": rows, "pareto": pareto_front(rows),
-                "time_to_reach": {f"{lv:g}": time_to_reach(rows, lv) for lv in LEVELS}}
+                "time_to_reach": {f"{lv:g}": time_to_reach(rows, lv) for lv in LEVELS},
+                "time_to_reach_fe": {f"{lv:g}": time_to_reach(rows, lv, "error_fe")
+                                     for lv in LEVELS}}
     return out
 
 
 def cost_table(cost: dict[str, Any]) -> list[list[str]]:
-    """Rows of the "time to reach" table: method, then one cell per level."""
+    """Rows of the "time to reach" tables: method and reference, one cell per level."""
     rows = []
     for method, data in cost["methods"].items():
-        cells = [method]
-        for lv in LEVELS:
-            t = data["time_to_reach"][f"{lv:g}"]
-            if t["reached"]:
-                cells.append(f"{t['wall_time_s']:.1f} s ({t['label'].removeprefix('cost ')})")
-            else:
-                best = t["best_error"]
-                cells.append("not reached" + ("" if best is None
-                                              else f" (best {100 * best:.2f} %)"))
-        rows.append(cells)
+        for key, against in (("time_to_reach", "theory"),
+                             ("time_to_reach_fe", f"finest FE ({cost.get('fe_reference', '—')})"
+                              .replace("cost ", ""))):
+            cells = [method, against]
+            for lv in LEVELS:
+                t = data[key][f"{lv:g}"]
+                if t["reached"]:
+                    cells.append(f"{t['time_s']:.1f} s ({t['label'].removeprefix('cost ')})")
+                else:
+                    best = t["best_error"]
+                    cells.append("not reached" + ("" if best is None
+                                                  else f" (best {100 * best:.2f} %)"))
+            rows.append(cells)
     return rows

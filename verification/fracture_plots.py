@@ -88,15 +88,15 @@ def plot_cost(cases: dict[str, dict[str, Any]], root: Path) -> Path | None:
             rows = [r for r in cost["rows"] if r.get("error") is not None]
             if not rows:
                 continue
-            t = [r["wall_time_s"] for r in rows]
+            t = [r["time_s"] for r in rows]
             e = [max(r["error"], 1e-5) for r in rows]
             ax.loglog(t, e, marker, color=colour, mfc="none", label=f"{method.upper()} runs")
             front = [cost["rows"][i] for i in cost["pareto"]]
-            ax.loglog([r["wall_time_s"] for r in front], [max(r["error"], 1e-5) for r in front],
+            ax.loglog([r["time_s"] for r in front], [max(r["error"], 1e-5) for r in front],
                       "-", color=colour, lw=1.5, label=f"{method.upper()} Pareto front")
         for level in (0.05, 0.02, 0.01):
             ax.axhline(level, color="gray", lw=0.6, ls=":")
-        ax.set_xlabel("wall time of one run [s] (this machine)")
+        ax.set_xlabel("CPU time of one run [s] (≈ wall time on an idle core)")
         ax.set_ylabel("curve distance to beam theory")
         ax.set_title(name.upper())
         ax.grid(alpha=0.3, which="both")

@@ -101,7 +101,10 @@ def cost_section(doc: Document, cases: dict[str, dict[str, Any]], fig: Path | No
         f"times vary between machines (and with other load on this one); compare ratios. "
         f"'wall' is the run's own wall time (its summary); 'process CPU' is the whole "
         f"process's user + system time (start-up and form compilation included), close to "
-        f"what the run takes on an idle core.")
+        f"what the run takes on an idle core: the Pareto fronts, the plot and the 'time to "
+        f"reach' tables use it, since wall times on a shared machine measure its other "
+        f"load too. The second error, the distance to the sweep's finest FE run, measures "
+        f"mesh convergence without the beam theory's modelling error.")
     for name, data in cases.items():
         cost = data.get("cost", {})
         if not cost.get("methods"):
@@ -115,14 +118,18 @@ def cost_section(doc: Document, cases: dict[str, dict[str, Any]], fig: Path | No
                              r.get("sub_blocks") or "—", r.get("steps") or "—",
                              "—" if r["wall_time_s"] is None else f"{r['wall_time_s']:.1f}",
                              "—" if r.get("cpu_time_s") is None else f"{r['cpu_time_s']:.1f}",
-                             _pct(r["error"]), _pct(r["peak_error"], 1),
+                             _pct(r["error"]), _pct(r.get("error_fe")),
+                             _pct(r["peak_error"], 1),
                              "yes" if i in front else ""])
         doc.table(["method", "resolution", "status", "cells", "steps", "wall [s]",
-                   "process CPU [s]", "distance", "peak error", "Pareto"], rows)
-        doc.table(["method"] + [f"time to {100 * lv:g} %" for lv in LEVELS], cost_table(cost))
+                   "process CPU [s]", "distance to theory", "distance to finest FE",
+                   "peak error", "Pareto"], rows)
+        doc.table(["method", "error against"] + [f"CPU time to {100 * lv:g} %"
+                                                  for lv in LEVELS], cost_table(cost))
     if fig is not None:
-        doc.figure(fig, "Curve distance against the wall time of one run, log axes; lines: "
-                   "each method's Pareto front; dotted: 5, 2, 1 %.")
+        doc.figure(fig, "Curve distance to theory against the CPU time of one run (≈ its "
+                   "wall time on an idle core), log axes; lines: each method's Pareto "
+                   "front; dotted: 5, 2, 1 %.")
 
 
 def summary_rows(cases: dict[str, dict[str, Any]]) -> list[list[Any]]:

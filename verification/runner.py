@@ -169,6 +169,13 @@ def load_run(spec: RunSpec, folder: Path) -> RunOutput:
     return RunOutput(spec, folder, str(summary.get("status", "unknown")), summary, history)
 
 
+def _completed(folder: Path) -> bool:
+    try:
+        return json.loads((folder / "summary.json").read_text()).get("status") == "completed"
+    except (OSError, ValueError):
+        return False
+
+
 def _execute(spec: RunSpec, folder: Path) -> RunOutput:
     done = load_run(spec, folder)
     if done.status == "completed":
@@ -235,7 +242,8 @@ def run_all(
     for s in specs:
         first.setdefault(s.key, s)  # the first request names the run
     unique = list(first.values())
-    est = {s.key: (estimate_s(s) if estimate_s else 1.0) for s in unique}
+    est = {s.key: 0.0 if _completed(root / s.key) else (estimate_s(s) if estimate_s else 1.0)
+           for s in unique}  # a run to be reused costs nothing
     results: dict[str, RunOutput] = {}
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if main else None

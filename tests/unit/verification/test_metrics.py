@@ -113,12 +113,12 @@ def test_branch_errors_are_seen():
 
 
 def test_pareto_and_time_to_reach():
-    rows = [{"label": "a", "wall_time_s": 1.0, "error": 0.10},
-            {"label": "b", "wall_time_s": 2.0, "error": 0.03},
-            {"label": "c", "wall_time_s": 3.0, "error": 0.05},
-            {"label": "d", "wall_time_s": 8.0, "error": 0.015},
-            {"label": "e", "wall_time_s": None, "error": None}]
+    rows = [{"label": "a", "time_s": 1.0, "error": 0.10},
+            {"label": "b", "time_s": 2.0, "error": 0.03},
+            {"label": "c", "time_s": 3.0, "error": 0.05},
+            {"label": "d", "time_s": 8.0, "error": 0.015},
+            {"label": "e", "time_s": None, "error": None}]
     assert pareto_front(rows) == [0, 1, 3]
-    assert time_to_reach(rows, 0.05) == {"reached": True, "wall_time_s": 2.0, "label": "b"}
+    assert time_to_reach(rows, 0.05) == {"reached": True, "time_s": 2.0, "label": "b"}
     miss = time_to_reach(rows, 0.01)
     assert not miss["reached"] and miss["best_error"] == 0.015
