@@ -77,6 +77,8 @@ def plot_fracture_case(fc: FractureCase, data: dict[str, Any], root: Path) -> di
 def plot_cost(cases: dict[str, dict[str, Any]], root: Path) -> Path | None:
     """Error against wall time (log–log), one Pareto front per method, one panel per case."""
     plt = _plt()
+    from matplotlib.ticker import NullFormatter
+
     cases = {k: v for k, v in cases.items() if v.get("cost", {}).get("methods")}
     if not cases:
         return None
@@ -100,6 +102,7 @@ def plot_cost(cases: dict[str, dict[str, Any]], root: Path) -> Path | None:
         ax.set_ylabel("curve distance to beam theory")
         ax.set_title(name.upper())
         ax.grid(alpha=0.3, which="both")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.legend(fontsize=7)
     path = root / "accuracy_cost.png"
     fig.tight_layout()

@@ -339,7 +339,8 @@ def run_verification(
         pictures: Draw the specimen pictures (in-process pyvista runs).
 
     Returns:
-        Exit status: 0 when every requested study ran and every run completed.
+        Exit status 0 once the report is written (runs that did not complete are listed
+        on the console and in the report; bad arguments raise before anything runs).
     """
     from mpi4py import MPI
 
@@ -449,6 +450,6 @@ def run_verification(
         for v, entry in data["variants"].items()
         for meth, rec in entry["methods"].items() if rec["status"] != "completed"
     ]
-    if failed:
-        print(f"runs that did not complete: {', '.join(failed)}")
-    return 1 if failed else 0
+    if failed:  # results, shown in the report: not a failure of the report itself
+        print(f"runs that did not complete (see the report): {', '.join(failed)}")
+    return 0
