@@ -2,7 +2,8 @@
 """Figures of the fracture sections: load–opening curves and accuracy against cost.
 
 One figure per paper figure: the analytical curves (black), each variant's CDBBM curve
-(solid) and FE curve (dashed, same colour), in the paper's units (mm, N).
+(solid) and FE curve (dashed, same colour, thinner: the FE's arc length traces every
+local snap-back as pairs fail one at a time), in the paper's units (mm, N).
 """
 
 from __future__ import annotations
@@ -50,13 +51,13 @@ def plot_fracture_case(fc: FractureCase, data: dict[str, Any], root: Path) -> di
                         label=label, zorder=1)
         for j, name in enumerate(names):
             c = colours[j % len(colours)]
-            for method, ls in (("cdbbm", "-"), ("fem", "--")):
+            for method, ls, lw in (("cdbbm", "-", 1.6), ("fem", "--", 0.9)):
                 rec = data["variants"][name]["methods"].get(method)
                 if not rec or "history" not in rec:
                     continue
                 h = rec["history"]
                 err = rec["errors"]["peak_error"]
-                ax.plot(h["delta"], h["load"], ls=ls, color=c, lw=1.4,
+                ax.plot(h["delta"], h["load"], ls=ls, color=c, lw=lw,
                         label=f"{method.upper()} {name} (peak {100 * err:+.1f} %)")
         ends = [max(rec["history"]["delta"]) for n in names
                 for rec in data["variants"][n]["methods"].values() if "history" in rec]
