@@ -26,6 +26,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from .lowrank import SpringLowRankSolver, compute_spring_directions
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
@@ -114,7 +115,18 @@ class QuasiStaticCrackStepper:
         self.total_cuts = 0
         self.fallbacks = 0
         self.monotone = False
-        self.solver: ReusedFactorSolver | None = None
+        # Newton iterations in a row that do not halve the best residual before the step
+        # is given up as a local snap-back (0 disables; each wasted iteration costs a solve)
+        self.stall_limit = 3
+        # secant fallback: try Newton from the iterate once its change is below this
+        # (0 disables) and falling
+        self.polish_below = 1e-3
+        self.polished = 0
+        self.solver: ReusedFactorSolver | SpringLowRankSolver | None = None
+        # serial runs solve with the LU of the last factorized operator plus a Woodbury
+        # update of the changed cohesive springs (cdbbm_fx.lowrank); MPI runs, or False
+        # here, use GMRES preconditioned by that LU
+        self.low_rank = True
 
     def run(self, on_step: Callable[[CrackStepState], None]) -> CrackStepState | None:
         """Step through :attr:`times`, calling ``on_step`` after every accepted step."""
@@ -125,9 +137,19 @@ class QuasiStaticCrackStepper:
         self._work = (sys_.create_vector(), sys_.create_vector(), sys_.create_vector(),
                       sys_.create_vector())
         x.copy(self._work[3])  # the committed solution (zero)
+        self._spare = sys_.create_vector()
         A = base.duplicate(copy=True)
-        solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
-                                    lu_package=self.lu_package)
+        solver: ReusedFactorSolver | SpringLowRankSolver
+        # the Woodbury path knows only the cohesive springs' changes: any other term that
+        # changes the operator during a step (contact) needs the generic GMRES path
+        if self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact:
+            directions = compute_spring_directions(
+                coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
+            solver = SpringLowRankSolver(sys_.ctx.comm, directions, prefix=self.prefix,
+                                         lu_package=self.lu_package)
+        else:
+            solver = ReusedFactorSolver(sys_.ctx.comm, prefix=self.prefix,
+                                        lu_package=self.lu_package)
         self.solver = solver
         t_done, step, last = 0.0, 0, None
         try:
@@ -168,7 +190,7 @@ class QuasiStaticCrackStepper:
                             f"solver.max_cuts)"
                         )
         finally:
-            for obj in (solver, base, A, b, x, *self._work):
+            for obj in (solver, base, A, b, x, *self._work, self._spare):
                 obj.destroy()
         return last
 
@@ -188,11 +210,8 @@ class QuasiStaticCrackStepper:
                 ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
                 if not ok:  # a local snap-back: relax into the next stable state
                     self.fallbacks += 1
-                    coh.reset_trial()
-                    if contact is not None:
-                        contact.reset_trial()
+                    coh.reset_trial()  # the contact states stay as last decided
                     self._restore(x)
-                    rounds = 0
             if not ok:
                 ok, more = self._attempt_secant(
                     t_new, base, reference, A, solver, b, x,
@@ -252,24 +271,29 @@ class QuasiStaticCrackStepper:
         base: Any,
         reference: Any,
         A: Any,
-        solver: ReusedFactorSolver,
+        solver: ReusedFactorSolver | SpringLowRankSolver,
         b: Any,
         x: Any,
     ) -> tuple[bool, int]:
-        """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a)."""
-        sys_, coh, timer = self.system, self.cohesive, self.timer
+        """Newton with the consistent tangent: J Δa = f(t) − K_base a − q(a).
+
+        Starts from ``x``: the committed state, the iterate of the last open–close round,
+        or the secant iterate of :meth:`_attempt_secant`. The committed state itself is
+        kept by :meth:`run` (``_work[3]``).
+        """
+        sys_, coh = self.system, self.cohesive
         r, dx, q, _ = self._work
         sys_.assemble_rhs(b, t_new)
         b_norm = b.norm()
         r_norm = self._residual(x, base, b, r, q)
+        stalled, best = 0, r_norm
         for it in range(1, self.max_iterations + 1):
             if it > 1 and r_norm <= self.residual_tolerance * b_norm:
                 return True, it - 1  # the history at x is already the linearised one
+            if stalled >= self.stall_limit:  # no equilibrium nearby: a local snap-back
+                return False, it - 1
             coh.register_iterate()
-            self._assemble_operator(A, base, reference)
-            t0 = time.perf_counter()
-            solver.solve(A, r, dx)
-            timer.add("solve", time.perf_counter() - t0)
+            self._solve_operator(A, base, reference, solver, r, dx)
             if not np.isfinite(dx.norm()):
                 return False, it
             # backtracking line search on |r|: breaks the 2-cycles of springs that sit at
@@ -281,7 +305,38 @@ class QuasiStaticCrackStepper:
                 x.axpy(-0.5 * alpha, dx)
                 alpha *= 0.5
                 r_norm = self._residual(x, base, b, r, q)
+            if r_norm < 0.5 * best:
+                best, stalled = r_norm, 0
+            else:
+                stalled += 1
         return False, self.max_iterations
+
+    def _solve_operator(
+        self,
+        A: Any,
+        base: Any,
+        reference: Any,
+        solver: ReusedFactorSolver | SpringLowRankSolver,
+        b: Any,
+        x: Any,
+        *,
+        initial_guess: bool = False,
+    ) -> None:
+        """Solve ``A x = b`` with the current cohesive stiffness (A assembled if needed)."""
+        if isinstance(solver, SpringLowRankSolver):
+            kn, ks = self.cohesive.springs.k_normal, self.cohesive.springs.k_shear
+            if solver.needs_factorization(kn, ks):
+                self._assemble_operator(A, base, reference)
+                t0 = time.perf_counter()
+                solver.factor(A, kn, ks)
+                self.timer.add("factorize", time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            solver.solve(kn, ks, b, x)
+        else:
+            self._assemble_operator(A, base, reference)
+            t0 = time.perf_counter()
+            solver.solve(A, b, x, initial_guess=initial_guess)
+        self.timer.add("solve", time.perf_counter() - t0)
 
     def _assemble_operator(self, A: Any, base: Any, reference: Any) -> None:
         """``A = K_base + (current − reference) cohesive springs`` (same sparsity)."""
@@ -320,27 +375,58 @@ class QuasiStaticCrackStepper:
         base: Any,
         reference: Any,
         A: Any,
-        solver: ReusedFactorSolver,
+        solver: ReusedFactorSolver | SpringLowRankSolver,
         b: Any,
         x: Any,
         *,
         max_iterations: int,
     ) -> tuple[bool, int]:
+        """Secant iteration; once it contracts, Newton polishes from its iterate.
 
-        sys_, coh, timer = self.system, self.cohesive, self.timer
-        sys_.assemble_rhs(b, t_new)
-        if self.contact is not None:  # the contact springs' constant part and friction
-            f_c = -self.contact.internal_force(np.zeros(sys_.ctx.num_local_dofs))
-            b.array[:] += f_c[: b.getLocalSize()]  # contact is serial: every DOF is owned
+        The secant iteration relaxes a snap-back at constant opening; past the instability
+        it converges linearly (a factor ~0.4 per iteration, ~20 iterations to 1e-6). When
+        its change has fallen below :attr:`polish_below` and keeps falling, Newton is tried
+        from the iterate (quadratic, a few iterations); if it does not converge the secant
+        iteration goes on from where it was.
+        """
+        coh, timer = self.cohesive, self.timer
+        self._assemble_secant_rhs(b, t_new)
+        previous, cooldown, its = np.inf, 0, 0
         for it in range(1, max_iterations + 1):
-            self._assemble_operator(A, base, reference)
-            t0 = time.perf_counter()
-            solver.solve(A, b, x, initial_guess=True)
-            timer.add("solve", time.perf_counter() - t0)
+            self._solve_operator(A, base, reference, solver, b, x, initial_guess=True)
             t0 = time.perf_counter()
             with x.localForm() as loc:
                 change = coh.update(np.asarray(loc.array), monotone=self.monotone)
             timer.add("update:cohesive", time.perf_counter() - t0)
+            its += 1
             if change <= self.tolerance:
-                return True, it
-        return False, max_iterations
+                return True, its
+            cooldown -= 1
+            if (self.polish_below > 0 and change < self.polish_below and change < previous
+                    and cooldown <= 0 and self.method == "newton"):
+                saved = coh.snapshot()
+                x.copy(self._spare)
+                ok, more = self._attempt_newton(t_new, base, reference, A, solver, b, x)
+                its += more
+                if ok:
+                    self.polished += 1
+                    return True, its
+                coh.restore(saved)
+                self._spare.copy(x)
+                self._assemble_secant_rhs(b, t_new)  # Newton left its own b
+                cooldown = 5
+            previous = change
+        return False, its
+
+    def _assemble_secant_rhs(self, b: Any, t_new: float) -> None:
+        """``b = f(t)`` plus, with contact, the contact springs' constant part and friction."""
+        sys_ = self.system
+        sys_.assemble_rhs(b, t_new)
+        if self.contact is not None:
+            from petsc4py import PETSc
+
+            f_c = self._work[1]
+            with f_c.localForm() as loc:
+                loc.array[:] = -self.contact.internal_force(np.zeros(sys_.ctx.num_local_dofs))
+            f_c.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            b.axpy(1.0, f_c)

@@ -22,6 +22,7 @@ from ._compat import import_dolfinx, versions
 from ._mpi import allreduce_array
 from .context import SubBlockContext, create_context
 from .crack_growth import CrackStepState, QuasiStaticCrackStepper
+from .dynamic_crack import DynamicCrackState, DynamicCrackStepper
 from .history import HistoryWriter, write_csv, write_json_atomic
 from .meshing import create_mesh
 from .post import PointDisplacement
@@ -44,7 +45,13 @@ from .terms import (
 from .terms.contact import ContactTerm
 from .terms.fixed_points import create_fixed_points
 
-__all__ = ["FRACTURE_COLUMNS", "HISTORY_COLUMNS", "CDBBMModel", "RunResult"]
+__all__ = [
+    "DYNAMIC_FRACTURE_COLUMNS",
+    "FRACTURE_COLUMNS",
+    "HISTORY_COLUMNS",
+    "CDBBMModel",
+    "RunResult",
+]
 
 FRACTURE_COLUMNS = (
     "step",
@@ -64,6 +71,10 @@ FRACTURE_COLUMNS = (
 )
 
 CONTACT_COLUMNS = ("open_close", "contacts_closed", "penetration", "friction_dissipation")
+
+#: Dynamic crack growth adds the step size [ms] and the energy the dynamic ratio removed
+#: (the residual then excludes it).
+DYNAMIC_FRACTURE_COLUMNS = (*FRACTURE_COLUMNS, "damped_energy", "dt")
 
 HISTORY_COLUMNS = (
     "step",
@@ -173,6 +184,12 @@ class CDBBMModel:
                     load_factor=self.load_factor,
                 )
             )
+        return terms + self._body_and_point_terms()
+
+    def _body_and_point_terms(self) -> list[TermBase]:
+        """Point loads, inertia and gravity, when the scene calls for them."""
+        ctx, scene = self.ctx, self.scene
+        terms: list[TermBase] = []
         if scene.loading.point_loads:
             terms.append(
                 PointLoadTerm(ctx, np.array(scene.loading.point_loads), self.load_factor)
@@ -186,7 +203,7 @@ class CDBBMModel:
     def _create_block_terms(self) -> list[TermBase]:
         """Blocks in contact: bonding inside each block, contact between them (DDA)."""
         from .contact.surface import create_contact_surface
-        from .terms.contact import ContactTerm, create_contact_law
+        from .terms.contact import create_contact_term
 
         ctx, scene = self.ctx, self.scene
         E, B = scene.material.E, scene.geometry.thickness
@@ -196,25 +213,12 @@ class CDBBMModel:
             BondingTerm(ctx, create_bonding_springs(ctx)),
             FixedPointTerm(ctx, create_fixed_points(ctx, self.mesh_data.fixed_tag, k_fix)),
         ]
-        if scene.loading.point_loads:
-            terms.append(
-                PointLoadTerm(ctx, np.array(scene.loading.point_loads), self.load_factor)
-            )
-        if scene.effects.inertia:
-            terms.append(InertiaTerm(ctx))
-        if scene.effects.gravity:
-            terms.append(BodyForceTerm(ctx, self.load_factor))
+        terms += self._body_and_point_terms()
         if scene.effects.contact:
-            c = scene.contact
-            height = float(np.ptp(ctx.topology.polygons[:, :, 1], axis=1).min())
             surface = create_contact_surface(
                 ctx.topology, np.zeros(0, np.int64), np.zeros(0, np.int64)
             )
-            self.contact = ContactTerm(
-                ctx, surface, create_contact_law(ctx),
-                search_distance=c.search_distance or 0.25 * height,
-                penetration_tolerance=c.penetration_tolerance * height,
-            )
+            self.contact = create_contact_term(ctx, surface)
             terms.append(self.contact)
         return terms
 
@@ -277,12 +281,15 @@ class CDBBMModel:
         t_start = time.perf_counter()
         if out_dir is not None and rank0:
             out_dir.mkdir(parents=True, exist_ok=True)
-        if self.specimen is not None:
-            plan: _PlanBase = _FracturePlan(self)
-        elif scene.case == "blocks":
+        plan: _PlanBase
+        if scene.case == "blocks":
             plan = _BlocksPlan(self)
-        else:
+        elif self.specimen is None:
             plan = _BeamPlan(self)
+        elif scene.effects.inertia:
+            plan = _DynamicFracturePlan(self)
+        else:
+            plan = _FracturePlan(self)
         writer = HistoryWriter(
             out_dir / "history.csv" if (out_dir is not None and rank0) else None, plan.columns
         )
@@ -296,7 +303,10 @@ class CDBBMModel:
             from .fields import FieldWriter
 
             comm.Barrier()  # the folder exists before every rank opens the file
-            fields = FieldWriter(self.ctx, out_dir / "fields.xdmf")
+            fields = FieldWriter(
+                self.ctx, out_dir / "fields.xdmf",
+                cohesive=self.specimen.cohesive if self.specimen is not None else None,
+            )
 
         def on_step(state: Any) -> None:
             row = plan.record(state)
@@ -412,6 +422,22 @@ class CDBBMModel:
         }
 
 
+def _run_linear(plan: _PlanBase, on_step: Callable[[Any], None]) -> None:
+    """A linear scene: DDA steps when it has inertia, else one static solve."""
+    model = plan.model
+    s = model.scene.solver
+    if model.scene.effects.inertia:
+        stepper = DDAStepper(
+            model.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
+            prefix=s.petsc_prefix, lu_package=s.lu_package, timer=model.timer,
+        )
+        plan.num_steps = stepper.num_steps  # before the run: progress lines use it
+        stepper.run(on_step)
+    else:
+        on_step(solve_static(model.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
+                             timer=model.timer))
+
+
 class _PlanBase:
     """How one kind of case is stepped, measured and summarised."""
 
@@ -442,17 +468,7 @@ class _BeamPlan(_PlanBase):
         self.tip_probe = PointDisplacement(model.ctx, self.tip[None, :])
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
-        m, s = self.model, self.model.scene.solver
-        if m.scene.effects.inertia:
-            stepper = DDAStepper(
-                m.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
-                prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
-            )
-            self.num_steps = stepper.num_steps
-            stepper.run(on_step)
-        else:
-            on_step(solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
-                                 timer=m.timer))
+        _run_linear(self, on_step)
 
     def record(self, state: StepState) -> dict[str, float]:
         m = self.model
@@ -485,27 +501,22 @@ class _BeamPlan(_PlanBase):
 class _FracturePlan(_PlanBase):
     """Fracture specimens: displacement-controlled quasi-static crack growth."""
 
-    columns = FRACTURE_COLUMNS
+    columns: tuple[str, ...] = FRACTURE_COLUMNS
 
     def __init__(self, model: CDBBMModel) -> None:
         super().__init__(model)
         scene = model.scene
-        if scene.effects.inertia:
-            raise SceneError(
-                f"case {scene.case}: dynamic crack growth (effects.inertia = true) is not "
-                "implemented yet; the quasi-static secant solver runs with inertia off"
-            )
         t_end = scene.loading.max_delta / scene.loading.rate
         self.times = np.linspace(0.0, t_end, scene.loading.steps + 1)[1:]
         self.num_steps = len(self.times)
         spec = model.specimen
         assert spec is not None
-        self.columns = FRACTURE_COLUMNS + tuple(spec.extra)
+        self.columns = type(self).columns + tuple(spec.extra)
         if spec.contact is not None:
             self.columns += CONTACT_COLUMNS
         self.work = 0.0
         self.previous = (0.0, 0.0)  # (prescribed opening, load)
-        self.stepper: QuasiStaticCrackStepper | None = None
+        self.stepper: QuasiStaticCrackStepper | DynamicCrackStepper | None = None
         self.max_residual = 0.0
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
@@ -516,7 +527,7 @@ class _FracturePlan(_PlanBase):
             raise SceneError(f"case {m.scene.case}: effects.cohesive = false is not supported "
                              "by the fracture solver yet")
         self.stepper = QuasiStaticCrackStepper(
-            m.system, spec.cohesive, times=self.times, max_iterations=s.max_iterations,
+            m.system, spec.cohesive, times=list(self.times), max_iterations=s.max_iterations,
             tolerance=s.tolerance, max_cuts=s.max_cuts, method=s.nonlinear,
             prefix=s.petsc_prefix,
             lu_package=s.lu_package, timer=m.timer,
@@ -525,6 +536,11 @@ class _FracturePlan(_PlanBase):
         self.stepper.run(on_step)
 
     def record(self, state: CrackStepState) -> dict[str, float]:
+        return self._measure(state, 0.0, 0.0)
+
+    def _measure(self, state: CrackStepState | DynamicCrackState, kinetic: float,
+                 damped: float) -> dict[str, float]:
+        """The history row of a step; the residual is W − U − K − D − ``damped``."""
         m = self.model
         spec = m.specimen
         assert spec is not None and spec.cohesive is not None
@@ -543,8 +559,8 @@ class _FracturePlan(_PlanBase):
         damaged, failed = spec.cohesive.counts()
         contact = spec.contact
         if contact is not None:  # its spring energy is in ``elastic`` (a stiffness term)
-            dissipated += contact.friction_dissipation
-        residual = self.work - elastic - dissipated
+            dissipated += contact.friction_dissipation()
+        residual = self.work - elastic - kinetic - dissipated - damped
         scale = max(abs(self.work), 1e-300)
         self.max_residual = max(self.max_residual, abs(residual) / scale)
         row = {
@@ -559,7 +575,7 @@ class _FracturePlan(_PlanBase):
             "cuts": state.cuts,
             "external_work": self.work,
             "elastic_energy": elastic,
-            "kinetic_energy": 0.0,
+            "kinetic_energy": kinetic,
             "dissipated_energy": dissipated,
             "energy_residual": residual,
         }
@@ -571,9 +587,25 @@ class _FracturePlan(_PlanBase):
                 "open_close": state.open_close,
                 "contacts_closed": counts["sliding"] + counts["locked"],
                 "penetration": contact.penetration(state.unknowns),
-                "friction_dissipation": contact.friction_dissipation,
+                "friction_dissipation": contact.friction_dissipation(),
             })
         return row
+
+    def _compliance_ratio(self, hist: list[dict[str, float]]) -> float | None:
+        """DCB: D over G_Ic·B·(advance of the beam-theory compliance crack length)."""
+        scene = self.model.scene
+        if scene.case != "dcb" or len(hist) < 2:
+            return None
+        g, E, Gc = scene.geometry, scene.material.E, scene.cohesive.G_Ic
+        EI = E * g.thickness * g.half_height**3 / 12.0
+
+        def length(row: dict[str, float]) -> float:
+            return float((1.5 * EI * row["delta"] / row["load"]) ** (1.0 / 3.0))
+
+        if hist[0]["load"] <= 0 or hist[-1]["load"] <= 0:
+            return None
+        span = length(hist[-1]) - length(hist[0])
+        return hist[-1]["dissipated_energy"] / (Gc * g.thickness * span) if span > 0 else None
 
     def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
         spec, hist = self.model.specimen, result.history
@@ -592,14 +624,34 @@ class _FracturePlan(_PlanBase):
             rate = None
             if np.count_nonzero(grown) >= 5 and np.ptp(a[grown]) > 0:
                 rate = float(np.polyfit(a[grown], D[grown], 1)[0]) / (Gc * B)
+            # the same over the propagation branch as a whole: dissipation between its first
+            # and last steps over G_Ic·B times the crack advance between them
+            propagation = None
+            if np.count_nonzero(grown) >= 2:
+                i0 = int(np.argmax(grown))
+                span = a[-1] - a[i0]
+                if span > 0:
+                    propagation = float((D[-1] - D[i0]) / (Gc * B * span))
             summary["dissipation_check"] = {
                 "crack_advance": advance,
                 "G_Ic_B_advance": Gc * B * advance,
                 "ratio": last["dissipated_energy"] / (Gc * B * advance) if advance > 0 else None,
+                "process_zone_energy": spec.cohesive.process_zone_energy()
+                if spec.cohesive is not None else 0.0,
                 "rate_ratio": rate,
+                "propagation_ratio": propagation,
+                "propagation_advance": float(a[-1] - a[int(np.argmax(grown))])
+                if np.any(grown) else 0.0,
+                "compliance_ratio": self._compliance_ratio(hist),
                 "note": "ratio: total dissipation over G_Ic·B·(crack length − a0), the "
-                "crack length being the far end of the furthest failed interface; rate_ratio: "
-                "the slope dD/da on the propagation branch over G_Ic·B",
+                "crack length being the far end of the furthest failed interface (the "
+                "process zone ahead of it, process_zone_energy, counts in the dissipation "
+                "but not in the advance); rate_ratio: the slope dD/da on the propagation "
+                "branch (a ≥ a0 + 2 mm) over G_Ic·B; propagation_ratio: the dissipation "
+                "between the first and the last step of that branch over G_Ic·B times the "
+                "advance between them; compliance_ratio (DCB): total dissipation over "
+                "G_Ic·B times the advance of the compliance crack length "
+                "(3EIΔ/(2P))^(1/3) (beam theory) since the first step",
             }
             summary["max_energy_residual"] = self.max_residual
         if self.stepper is not None:
@@ -617,12 +669,59 @@ class _FracturePlan(_PlanBase):
                     "pattern_rebuilds": contact.pattern_rebuilds,
                     "penalty_increases": contact.penalty_increases,
                     "final_k_normal": contact.law.k_normal,
-                    "friction_dissipation": contact.friction_dissipation,
+                    "friction_dissipation": contact.friction_dissipation(),
+                    **contact.chatter_report(),
                 }
+            summary["newton_polishes"] = getattr(self.stepper, "polished", 0)
             if self.stepper.solver is not None:
                 summary["factorizations"] = self.stepper.solver.factorizations
                 summary["linear_solves"] = self.stepper.solver.solves
                 summary["krylov_iterations"] = self.stepper.solver.krylov_iterations
+
+
+class _DynamicFracturePlan(_FracturePlan):
+    """Fracture specimens with inertia: DDA time steps (Eq. 8) with cohesive springs.
+
+    The base time step is ``t_end / loading.steps`` with ``t_end = max_delta / rate``, the
+    same opening increments as the quasi-static run (``solver.dt`` is the cantilever's
+    fixed step and is not used here); steps are halved at crack jumps (``solver.max_cuts``).
+    """
+
+    columns: tuple[str, ...] = DYNAMIC_FRACTURE_COLUMNS
+
+    def execute(self, on_step: Callable[[Any], None]) -> None:
+        m, s = self.model, self.model.scene.solver
+        spec = m.specimen
+        assert spec is not None
+        if spec.cohesive is None:
+            raise SceneError(f"case {m.scene.case}: effects.cohesive = false is not supported "
+                             "by the fracture solver yet")
+        self.stepper = DynamicCrackStepper(
+            m.system, spec.cohesive, t_end=float(self.times[-1]), num_steps=len(self.times),
+            dynamic_ratio=s.dynamic_ratio, max_iterations=s.max_iterations,
+            tolerance=s.tolerance, max_cuts=s.max_cuts, prefix=s.petsc_prefix,
+            lu_package=s.lu_package, timer=m.timer,
+            contact=spec.contact, max_open_close=m.scene.contact.max_open_close,
+        )
+        self.stepper.run(on_step)
+
+    def record(self, state: DynamicCrackState) -> dict[str, float]:  # type: ignore[override]
+        row = self._measure(state, state.kinetic_energy, state.damped_energy)
+        row["damped_energy"] = state.damped_energy
+        row["dt"] = state.dt
+        return row
+
+    def finish(self, summary: dict[str, Any], result: RunResult, out_dir: Path | None) -> None:
+        super().finish(summary, result, out_dir)
+        if isinstance(self.stepper, DynamicCrackStepper):
+            hist = result.history
+            summary["dynamics"] = {
+                "base_dt_ms": self.stepper.dt,
+                "smallest_dt_ms": self.stepper.smallest_dt,
+                "dynamic_ratio": self.stepper.ratio,
+                "max_kinetic_energy": max((r["kinetic_energy"] for r in hist), default=0.0),
+                "damped_energy": hist[-1]["damped_energy"] if hist else 0.0,
+            }
 
 
 class _BlocksPlan(_PlanBase):
@@ -650,20 +749,10 @@ class _BlocksPlan(_PlanBase):
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
         from .contact_stepping import ContactStepper
-        from .stepping import DDAStepper, solve_static
 
         m, s = self.model, self.model.scene.solver
         if m.contact is None:  # no contact: the plain static solve or DDA steps
-            if m.scene.effects.inertia:
-                stepper = DDAStepper(
-                    m.system, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
-                    prefix=s.petsc_prefix, lu_package=s.lu_package, timer=m.timer,
-                )
-                self.num_steps = stepper.num_steps
-                stepper.run(on_step)
-            else:
-                on_step(solve_static(m.system, prefix=s.petsc_prefix,
-                                     lu_package=s.lu_package, timer=m.timer))
+            _run_linear(self, on_step)
             return
         self.stepper = ContactStepper(
             m.system, m.contact, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
@@ -700,11 +789,10 @@ class _BlocksPlan(_PlanBase):
             "penetration": 0.0,
         }
         if contact is not None:
-            _, forces = contact.normal_forces()
             counts = contact.counts()
             row.update({
-                "load": float(forces.sum()),
-                "friction_dissipation": contact.friction_dissipation,
+                "load": contact.total_normal_force(),
+                "friction_dissipation": contact.friction_dissipation(),
                 "contacts_closed": counts["sliding"] + counts["locked"],
                 "penetration": contact.penetration(state.unknowns),
             })
@@ -721,6 +809,7 @@ class _BlocksPlan(_PlanBase):
                 "pattern_rebuilds": contact.pattern_rebuilds,
                 "penalty_increases": contact.penalty_increases,
                 "final_k_normal": contact.law.k_normal,
-                "friction_dissipation": contact.friction_dissipation,
+                "friction_dissipation": contact.friction_dissipation(),
                 "final_states": contact.counts(),
+                **contact.chatter_report(),
             }

@@ -8,8 +8,8 @@ the pointwise errors are sampled and which tolerances apply (and where they come
 Choices, documented here and in the report:
 
 * **ENF τc** (Fig. 19). The paper's text sweeps τc = 150, 180, 210 MPa (Fig. 19) while its
-  Table 1 lists 200/220/240 and Fig. 18 uses 220. The scene default is the text's medium
-  180 MPa; the report runs both triples (one figure each). LEFM does not depend on τc.
+  Table 1 lists 200/220/240 and Fig. 18 uses 220. The scene default is Table 1's middle
+  220 MPa; the report runs both triples (one figure each). LEFM does not depend on τc.
 * **MMB strengths** (Figs. 23–24). With the paper's σc, τc = 4–10 MPa the cohesive zone
   length E·G_c/σc² ≈ 1.4 m (σc = 7) is far longer than the 30 mm specimen: the whole
   ligament softens before the crack moves and LEFM does not apply. Those runs are compared
@@ -21,8 +21,9 @@ Choices, documented here and in the report:
   cohesive law's), the linear criterion is drawn beside it. Plain beam theory ignores the
   root rotation: the pre-peak slope is ≈ 23 % stiffer than the 2D specimen
   ((a0 + χh)³/a0³ ≈ 1.23, Williams' χ), and the peak sits at a smaller opening; the
-  corrected beam theory (:mod:`verification.analytic_corrected`, a ≤ L) is drawn and its
-  errors are reported beside the plain one's.
+  corrected beam theory (:func:`verification.analytic.mmb_corrected_curve`) is drawn and
+  its errors are reported beside the plain one's. The ENF likewise gets the corrected
+  curve (crack correction 0.42χh and shear, ``analytic.enf_corrected_*``).
 * **Tolerances** are the acceptance figures of issues #3 (DCB: 2 % on the propagation
   branch Δ = 0.75–1.5 mm, 3 % at 0.5 mm) and #4 (ENF: 5 % on the branches, 8 % on the
   peak; MMB: 8 % on the peak and the propagation branch, so the two pre-peak MMB samples
@@ -37,9 +38,18 @@ from typing import Any
 import numpy as np
 
 from . import dcb as dcb_study
-from .analytic import dcb_curve, enf_displacement_control_curve, mmb_curve
-from .analytic_corrected import mmb_corrected_curve
+from .analytic import (
+    dcb_curve,
+    enf_corrected_compliance,
+    enf_corrected_initiation_load,
+    enf_corrected_propagation,
+    enf_crack_correction,
+    enf_displacement_control_curve,
+    mmb_corrected_curve,
+    mmb_curve,
+)
 from .fracture import FractureCase, Variant
+from .metrics import displacement_control_view
 
 __all__ = ["CASES", "DCB", "ENF", "MMB"]
 
@@ -61,9 +71,38 @@ def _dcb_theory(p: dict[str, Any]) -> Curves:
 
 
 def _enf_theory(p: dict[str, Any]) -> Curves:
-    d, load, _ = enf_displacement_control_curve(**_geo(p), G_IIc=p["cohesive.G_IIc"],
+    g = _geo(p)
+    d, load, _ = enf_displacement_control_curve(**g, G_IIc=p["cohesive.G_IIc"],
                                                 max_delta=p["loading.max_delta"])
-    return {"beam theory (displacement control)": (d, load)}
+    return {"beam theory (displacement control)": (d, load),
+            "corrected beam theory (crack correction, shear)": _enf_corrected(p)}
+
+
+def _enf_corrected(p: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """The corrected ENF path (analytic.enf_corrected_*) as displacement control sees it.
+
+    Linear to the corrected initiation load, then the propagation branches for the true
+    crack length from a0 to (nearly) 2L − 0.42χh; the snap-back is reduced by
+    :func:`verification.metrics.displacement_control_view` (a vertical drop), and the
+    curve is cut at ``loading.max_delta``.
+    """
+    g = _geo(p)
+    kw = {"L": g["length"] / 2, "h": g["h"], "B": g["B"], "E": g["E"], "nu": p["material.nu"]}
+    G = p["cohesive.G_IIc"]
+    p0 = enf_corrected_initiation_load(a0=g["a0"], G_IIc=G, **kw)
+    c0 = float(enf_corrected_compliance(g["a0"], **kw)[()])
+    a_end = g["length"] - enf_crack_correction(h=g["h"], E=g["E"], nu=p["material.nu"])
+    a = np.linspace(g["a0"], a_end - 1e-3, 2000)
+    d2, p2 = enf_corrected_propagation(a, G_IIc=G, **kw)
+    d, load = displacement_control_view(np.concatenate([[0.0, p0 * c0], d2]),
+                                        np.concatenate([[0.0, p0], p2]))
+    end = p["loading.max_delta"]
+    if d[-1] <= end:
+        return d, load
+    keep = d < end
+    last = int(np.flatnonzero(keep)[-1])  # close the curve at Δ = max_delta exactly
+    top = np.interp(end, [d[last], d[last + 1]], [load[last], load[last + 1]])
+    return np.append(d[keep], end), np.append(load[keep], top)
 
 
 def _mmb_theory(p: dict[str, Any]) -> Curves:
@@ -74,13 +113,11 @@ def _mmb_theory(p: dict[str, Any]) -> Curves:
     for crit in ("quadratic", "linear"):
         d, load, _ = mmb_curve(criterion=crit, **kw)
         out[f"beam theory, {crit} criterion"] = (d, load)
-    # corrected beam theory (root rotation, a ≤ L): explains the pre-peak slope and the
-    # shifted peak of the 2D specimen; drawn and reported, not the pass/fail reference
-    if g["a0"] < g["length"] / 2:
-        d, load, _ = mmb_corrected_curve(
-            **{k: g[k] for k in ("length", "a0", "h", "B", "E")}, nu=p["material.nu"],
-            G_Ic=kw["G_Ic"], G_IIc=kw["G_IIc"], lever_c=kw["lever_c"])
-        out["corrected beam theory (root rotation), quadratic"] = (d, load)
+    # corrected beam theory (root rotation and shear, analytic.mmb_corrected_curve):
+    # explains the softer pre-peak slope of the 2D specimen; drawn and reported, not the
+    # pass/fail reference
+    d, load, _ = mmb_corrected_curve(**kw, nu=p["material.nu"])
+    out["corrected beam theory (root rotation, shear), quadratic"] = (d, load)
     return out
 
 
@@ -152,7 +189,7 @@ ENF = FractureCase(
     tolerances={"sample": 0.05, "peak": 0.08, "methods": 0.05},
     tolerance_source="issue #4: the branches within 5 % (before the peak, after the drop "
     "for a ≤ L and a > L), the peak within 8 % of the linear-elastic value",
-    cost_base={"cohesive.tau_c": 180.0},
+    cost_base={},  # the scene default, τc = 220 MPa (Table 1, Fig. 18)
     cost={
         ("quick", "cdbbm"): _grid([(1.2, 0.5, 30), (0.6, 0.25, 30), (0.6, 0.25, 60),
                                    (0.6, 0.25, 120)]),
@@ -165,10 +202,16 @@ ENF = FractureCase(
     delta_label="mid-span deflection Δ [mm]",
     notes=("Branch-wise comparison: the drop window between the two curves' drops is left "
            "out of the sample errors and the distance; the drop is measured once, by the "
-           "peak-load error and the peak-deflection error (see verification/metrics.py).",),
+           "peak-load error and the peak-deflection error (see verification/metrics.py).",
+           "τc: the paper's text sweeps 150/180/210 MPa (Fig. 19), its Table 1 lists "
+           "200/220/240 MPa and Fig. 18 uses 220 MPa, the scene default. Both triples run; "
+           "LEFM does not depend on τc. The dotted curve is the corrected beam theory "
+           "(Wang–Williams crack correction 0.42χh and Timoshenko shear, peak 114.2 N "
+           "instead of 117.7 N); pass/fail stays against the plain theory of the paper "
+           "(Eqs. 42–45), results.json has the errors against both.",),
 )
 
-_MMB_BASE = {"loading.max_delta": 3.0}
+_MMB_BASE = {"loading.max_delta": 3.0}  # the scene default too (analytic path to 3 mm)
 _MMB_QUICK = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 60}
 _MMB_FULL = {"mesh.dx": 0.25, "mesh.dy": 0.1, "loading.steps": 120}
 _MMB_LEFM = {"cohesive.sigma_c": 50.0, "cohesive.tau_c": 100.0}
@@ -220,9 +263,9 @@ MMB = FractureCase(
            "The pre-peak slope of the 2D specimen is below plain beam theory by Williams' "
            "root rotation ((a0 + χh)³/a0³ ≈ 1.23), which also moves the peak to a larger "
            "opening; the dotted curve is the corrected beam theory (a + χh for mode I, "
-           "a + 0.42χh for mode II, Reeder & Crews; up to a = L). The pass/fail reference "
-           "stays the plain theory the paper uses; results.json also has every run's "
-           "errors against the corrected curve (other_references).",),
+           "a + 0.42χh for mode II, and shear; analytic.mmb_corrected_curve). The "
+           "pass/fail reference stays the plain theory the paper uses; results.json also "
+           "has every run's errors against the corrected curve (other_references).",),
 )
 
 #: The fracture cases by name.

@@ -108,7 +108,8 @@ class RunSpec:
         cmd = [sys.executable, "-m", "cdbbm_fx.cli", "run", self.case, "--method",
                self.method, "--out", str(out), "--quiet"]
         for key, value in self.overrides:
-            cmd += ["--set", f"{key}={value}"]
+            text = str(value).lower() if isinstance(value, bool) else str(value)  # TOML
+            cmd += ["--set", f"{key}={text}"]
         return cmd
 
 

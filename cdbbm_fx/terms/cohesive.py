@@ -294,6 +294,17 @@ class CohesiveTerm(SpringTermBase):
         self._entries = None
         self._reset_flips()
 
+    def snapshot(self) -> tuple[Any, ...]:
+        """The trial history and stiffness, to come back to with :meth:`restore`."""
+        return (self.trial.copy(), self.springs, self.damage.copy())
+
+    def restore(self, snapshot: tuple[Any, ...]) -> None:
+        """Go back to a :meth:`snapshot` of this step (the committed history is untouched)."""
+        trial, springs, damage = snapshot
+        self.trial, self.springs, self.damage = trial.copy(), springs, damage.copy()
+        self._entries = None
+        self._reset_flips()
+
     def _reset_flips(self) -> None:
         self._flips = np.zeros(self.springs.size, dtype=np.int64)
         self._last_softening: npt.NDArray[np.bool_] | None = None
@@ -320,6 +331,16 @@ class CohesiveTerm(SpringTermBase):
     def dissipated_energy(self) -> float:
         """Energy dissipated so far by all springs [N·mm] (committed history; collective)."""
         local = float(np.sum(self.areas * dissipated_energy_density(self.law, self.state)))
+        return float(self.ctx.comm.allreduce(local))
+
+    def process_zone_energy(self) -> float:
+        """Energy dissipated by the damaged springs that have not failed [N·mm] (collective).
+
+        The process zone ahead of the crack tip: it counts in :meth:`dissipated_energy`
+        but not in the crack length of :meth:`crack_tip_x`.
+        """
+        density = dissipated_energy_density(self.law, self.state)
+        local = float(np.sum(self.areas[~self.state.failed] * density[~self.state.failed]))
         return float(self.ctx.comm.allreduce(local))
 
     def counts(self) -> tuple[int, int]:

@@ -41,7 +41,13 @@ from ..springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
 from .base import Operator, TermBase
 from .spring_term import add_coo_to_petsc
 
-__all__ = ["MAX_PENALTY_INCREASES", "ContactTerm", "create_contact_law", "penalty_factor"]
+__all__ = [
+    "MAX_PENALTY_INCREASES",
+    "ContactTerm",
+    "create_contact_law",
+    "create_contact_term",
+    "penalty_factor",
+]
 
 MAX_PENALTY_INCREASES = 4  # per step attempt; each at most ×10
 
@@ -63,6 +69,22 @@ def create_contact_law(ctx: SubBlockContext) -> ContactLaw:
     )
 
 
+def create_contact_term(ctx: SubBlockContext, surface: ContactSurface) -> ContactTerm:
+    """The contact term of the scene's ``contact`` section on ``surface``.
+
+    Lengths scale with the smallest sub-block height h_min [mm]: the search distance
+    defaults to h_min/4 and the penetration tolerance is ``penetration_tolerance``·h_min.
+    """
+    c = ctx.scene.contact
+    heights = np.ptp(ctx.topology.polygons[:, :, 1], axis=1)
+    height = float(heights[heights > 0].min())
+    return ContactTerm(
+        ctx, surface, create_contact_law(ctx),
+        search_distance=c.search_distance or 0.25 * height,
+        penetration_tolerance=c.penetration_tolerance * height,
+    )
+
+
 def _tangents(normals: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return np.column_stack([-normals[:, 1], normals[:, 0]])
 
@@ -78,9 +100,14 @@ class ContactTerm(TermBase):
         penetration_tolerance: Largest penetration accepted [mm] (reported; a step whose
             converged contacts penetrate more is cut by the steppers).
 
+    Parallel runs: each rank detects the contacts whose vertex lies on a sub-block it owns,
+    against the sides of its owned and ghost sub-blocks. Crack faces are interior facets,
+    so the sub-block across one is always a ghost (``GhostMode.shared_facet``); contact on
+    the outer boundary is serial-only, since the boundary sides of ghosts are not known.
+    Counts, penetration and friction work are reduced over ranks.
+
     Raises:
-        NotImplementedError: Under MPI with more than one rank (contact pairs may join
-            sub-blocks on different ranks that are not ghosts of each other).
+        NotImplementedError: Under MPI when the surface includes the outer boundary.
     """
 
     name: ClassVar[str] = "contact"
@@ -96,11 +123,11 @@ class ContactTerm(TermBase):
         penetration_tolerance: float,
     ) -> None:
         super().__init__(ctx)
-        if ctx.comm.size > 1:
+        if ctx.comm.size > 1 and ctx.comm.allreduce(int(np.count_nonzero(~surface.crack))):
             raise NotImplementedError(
-                "contact (effects.contact = true) runs on one MPI rank only: contact pairs can "
-                "join sub-blocks on different ranks that are not ghosts of each other. Run "
-                "this scene without mpirun, or set effects.contact = false"
+                "contact on the outer boundary (contact.boundary = true) runs on one MPI rank "
+                "only: the boundary sides of sub-blocks on other ranks are not known here. Run "
+                "this scene without mpirun, or set contact.boundary = false (crack faces only)"
             )
         self.surface = surface
         self.law = law
@@ -114,17 +141,40 @@ class ContactTerm(TermBase):
         self._loc_shear = np.zeros(n_loc)
         self._loc_sign = np.zeros(n_loc)
         self.pairs: ContactPairs | None = None
+        self._neighbours = self._facet_neighbour_keys() if ctx.comm.size > 1 else None
         self._pattern = self._potential_pairs()
         self.needs_new_pattern = False
         # statistics
-        self.friction_dissipation = 0.0
+        self._friction_work = 0.0  # this rank's share
         self.max_penetration = 0.0
         self.open_close_iterations = 0
         self.detections = 0
         self.pattern_rebuilds = 0
         self.penalty_increases = 0
+        self.flip_limit = 4  # state changes of one contact within a step before it is frozen
+        self.max_frozen_tension = 0.0
+        self.frozen_contacts = 0
 
     # -- sparsity ------------------------------------------------------------------------
+    def _facet_neighbour_keys(self) -> npt.NDArray[np.int64]:
+        """Sorted keys i·n + j of the sub-block pairs sharing a facet (both orders)."""
+        c = self.ctx.topology.interior.cells.astype(np.int64)
+        n = self.ctx.topology.num_local
+        return np.unique(np.concatenate([c[:, 0] * n + c[:, 1], c[:, 1] * n + c[:, 0]]))
+
+    def _pair_filter(
+        self, slave: npt.NDArray[np.int32], master: npt.NDArray[np.int32]
+    ) -> npt.NDArray[np.bool_]:
+        """Pairs a parallel matrix layout can hold: both owned, or facet neighbours.
+
+        Facet neighbours are ghosts of each other's ranks (``GhostMode.shared_facet``).
+        """
+        topo = self.ctx.topology
+        both_owned = (slave < topo.num_owned) & (master < topo.num_owned)
+        assert self._neighbours is not None
+        keys = slave.astype(np.int64) * topo.num_local + master
+        return both_owned | np.isin(keys, self._neighbours)
+
     def _potential_pairs(self) -> set[tuple[int, int]]:
         """Cell pairs near each other on the contact surface (reserved in the sparsity)."""
         from scipy.spatial import cKDTree
@@ -137,7 +187,10 @@ class ContactTerm(TermBase):
         longest = float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).max())
         radius = 2.0 * longest + 2.0 * self.search_distance
         pairs = cKDTree(topo.centroids[cells]).query_pairs(radius, output_type="ndarray")
-        return {(int(a), int(b)) for a, b in np.sort(cells[pairs], axis=1)}
+        pairs = np.sort(cells[pairs], axis=1)
+        if self._neighbours is not None:
+            pairs = pairs[self._pair_filter(pairs[:, 0], pairs[:, 1])]
+        return {(int(a), int(b)) for a, b in pairs}
 
     @override
     def coupled_cells(self) -> npt.NDArray[np.int32]:
@@ -171,8 +224,12 @@ class ContactTerm(TermBase):
         """Detect the contacts of the committed configuration and set their states."""
         topo = self.ctx.topology
         cu = self.ctx.cell_unknowns(unknowns)
+        owned = np.zeros(topo.num_local, bool)
+        owned[: topo.num_owned] = True
         pairs = detect_contacts(
-            self.surface, self.locations, topo.centroids, cu, self.search_distance
+            self.surface, self.locations, topo.centroids, cu, self.search_distance,
+            slave_cells=owned,
+            pair_filter=self._pair_filter if self._neighbours is not None else None,
         )
         self.detections += 1
         self.pairs = pairs
@@ -212,6 +269,8 @@ class ContactTerm(TermBase):
             self.needs_new_pattern = True
             self.pattern_rebuilds += 1
         self._entries: Any = None
+        self._flips = np.zeros(n, np.int64)
+        self.frozen = np.zeros(n, bool)
         assert self.states.size == n
 
     def _relative(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -254,19 +313,54 @@ class ContactTerm(TermBase):
         add_coo_to_petsc(A, rows, cols, np.zeros(rows.size), self.ctx.num_local_dofs)
 
     def add_contact_matrix(self, A: Any) -> None:
-        """Add the springs of the closed contacts (current states) to ``A``."""
+        """Add the springs of the closed contacts (current states) to ``A``.
+
+        Sliding contacts with friction add the (non-symmetric) derivative of their friction
+        force μ·k_n·g·s (s the slip sign's opposite) with respect to the gap, so friction
+        is implicit in the normal force instead of lagging it by an iteration.
+        """
         if self.pairs is None or self.pairs.size == 0:
             return
         if self._entries is None:
-            self._entries = create_spring_matrix_entries(
+            rows, cols, values = create_spring_matrix_entries(
                 self._springs(), self.ctx.topology.centroids, self.ctx.cell_blocks
             )
+            friction = self._friction_entries()
+            if friction is not None:
+                rows, cols, values = (np.concatenate([u, v]) for u, v in
+                                      zip((rows, cols, values), friction, strict=True))
+            self._entries = (rows, cols, values)
         add_coo_to_petsc(A, *self._entries, self.ctx.num_local_dofs)
 
-    def _friction(self) -> npt.NDArray[np.float64]:
-        """Friction force on the slave vertex along t [N] (sliding contacts)."""
+    def _friction_coefficient(self) -> npt.NDArray[np.float64]:
+        """Coefficient c [N/mm] of the friction force c·g on the slave along t (sliding)."""
         sliding = self.states == SLIDING
-        return np.where(sliding, -self.law.friction * self.normal_force * self.slip_sign, 0.0)
+        # F_t = −μ N s with N = −k_n g: F_t = μ k_n s g (s: the assumed slip direction)
+        return np.where(sliding, self.law.friction * self.law.k_normal * self.slip_sign, 0.0)
+
+    def _friction(self, cu: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Friction force on the slave vertex along t [N] at sub-block unknowns ``cu``."""
+        return self._friction_coefficient() * self._gap(cu)  # linear in a, as the matrix
+
+    def _friction_entries(self) -> tuple[Any, Any, Any] | None:
+        """COO entries of ∂(−Gᵀt F_t)/∂a = −c (Gᵀt)(Gᵀn)ᵀ of the sliding contacts."""
+        c = self._friction_coefficient()
+        sel = np.flatnonzero(c != 0.0)
+        if sel.size == 0:
+            return None
+        p = self.pairs
+        assert p is not None
+        G = np.concatenate([self._Ti[sel], -self._Tj[sel]], axis=2)  # (m, 2, 12)
+        gt = np.einsum("mij,mi->mj", G, self._tangent[sel])
+        gn = np.einsum("mij,mi->mj", G, p.normal[sel])
+        Ke = -c[sel, None, None] * gt[:, :, None] * gn[:, None, :]
+        cb = self.ctx.cell_blocks
+        local = np.arange(6)
+        dofs = np.concatenate([cb[p.slave_cell[sel]][:, None] * 6 + local,
+                               cb[p.master_cell[sel]][:, None] * 6 + local], axis=1)
+        rows = np.broadcast_to(dofs[:, :, None], Ke.shape).ravel().astype(np.int32)
+        cols = np.broadcast_to(dofs[:, None, :], Ke.shape).ravel().astype(np.int32)
+        return rows, cols, Ke.ravel()
 
     def internal_force(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """``K_c a − f_c`` [N] on the local DOFs for the frozen states."""
@@ -279,7 +373,7 @@ class ContactTerm(TermBase):
         locked = self.states == LOCKED
         fn = np.where(closed, self.law.k_normal * self._gap(cu), 0.0)  # on the slave, along n
         fs = np.where(locked, self.law.k_shear * (self._xi(cu) - self._anchor), 0.0)
-        fs = fs - self._friction()  # friction is an applied force: moves to −f_c
+        fs = fs - self._friction(cu)  # friction acts on the slave: −F_t in K a − f
         F = fn[:, None] * n + fs[:, None] * t
         cb = self.ctx.cell_blocks
         add_cell_vectors(f, cb, self.pairs.slave_cell, np.einsum("nij,ni->nj", self._Ti, F))
@@ -290,13 +384,16 @@ class ContactTerm(TermBase):
     def check(self, unknowns: npt.NDArray[np.float64]) -> int:
         """Apply the open–close decision at ``unknowns``; return the number of changes.
 
-        A change of a sliding contact's friction force by more than 1e-6 of the largest
-        friction force counts as a change too (friction lags the normal force by one
-        iterate).
+        A sliding contact whose assumed slip direction changed counts as a change too.
+
+        Chattering guard: a contact whose state has changed :attr:`flip_limit` times in
+        this step is frozen closed and sliding (no penetration; friction, when any, at the
+        Coulomb limit), as DDA treats faces that keep opening and closing at a crack tip.
+        The largest tension such a contact carries is reported (``max_frozen_tension``).
         """
-        if self.pairs is None or self.pairs.size == 0:
-            return 0
         self.open_close_iterations += 1
+        if self.pairs is None or self.pairs.size == 0:
+            return int(self.ctx.comm.allreduce(0))
         cu = self.ctx.cell_unknowns(unknowns)
         gap, xi = self._gap(cu), self._xi(cu)
         trial_shear = -self.law.k_shear * (xi - self._anchor)
@@ -308,16 +405,23 @@ class ContactTerm(TermBase):
         self._anchor[relock] = xi[relock]
         newly_locked = (result.states == LOCKED) & (self.states == OPEN)
         self._anchor[newly_locked] = self.xi_start[newly_locked]
-        old_friction = self._friction()
+        new_states = result.states.copy()
+        flipped = new_states != self.states
+        self._flips += flipped
+        frozen = self._flips >= self.flip_limit
+        new_states[frozen] = SLIDING
+        self.frozen |= frozen
+        sign_changed = int(np.count_nonzero((result.slip_sign != self.slip_sign) & ~frozen))
+        changed = int(np.count_nonzero(new_states != self.states))
+        tension = np.where(frozen & (gap > 0), self.law.k_normal * gap, 0.0)
+        self.max_frozen_tension = max(self.max_frozen_tension, float(tension.max(initial=0.0)))
+        result = result._replace(states=new_states, changed=changed)
         self.states, self.slip_sign = result.states, result.slip_sign
         self.normal_force = np.maximum(-self.law.k_normal * gap, 0.0) * (self.states != OPEN)
-        new_friction = self._friction()
-        scale = max(float(np.abs(new_friction).max(initial=0.0)), 1e-300)
-        settled = np.abs(new_friction - old_friction) <= 1e-6 * scale
-        changes = result.changed + int(np.count_nonzero(~settled & (self.states == SLIDING)))
-        if result.changed:
+        changes = result.changed + sign_changed
+        if changes:
             self._entries = None
-        return changes
+        return int(self.ctx.comm.allreduce(changes))
 
     def stiffen(self, factor: float) -> None:
         """Raise the penalty stiffnesses by ``factor`` (DDA's remedy for deep penetration).
@@ -332,12 +436,16 @@ class ContactTerm(TermBase):
         self._entries = None
 
     def penetration(self, unknowns: npt.NDArray[np.float64]) -> float:
-        """Largest penetration −g [mm] of the closed contacts (0 when none penetrates)."""
-        if self.pairs is None or self.pairs.size == 0:
-            return 0.0
-        gap = self._gap(self.ctx.cell_unknowns(unknowns))
-        closed = self.states != OPEN
-        return float(max(0.0, -gap[closed].min())) if np.any(closed) else 0.0
+        """Largest penetration −g [mm] of the closed contacts, 0 when none (collective)."""
+        from mpi4py import MPI
+
+        local = 0.0
+        if self.pairs is not None and self.pairs.size:
+            gap = self._gap(self.ctx.cell_unknowns(unknowns))
+            closed = self.states != OPEN
+            if np.any(closed):
+                local = float(max(0.0, -gap[closed].min()))
+        return float(self.ctx.comm.allreduce(local, op=MPI.MAX))
 
     def commit(self, unknowns: npt.NDArray[np.float64]) -> None:
         """Accept the step: store states and shear forces per location, add friction work.
@@ -347,13 +455,14 @@ class ContactTerm(TermBase):
         """
         self.surface.just_opened[:] = False
         self._open_failed_interfaces()
+        self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
         if self.pairs is None or self.pairs.size == 0:
             return
+        self.frozen_contacts += int(np.count_nonzero(self.frozen))
         cu = self.ctx.cell_unknowns(unknowns)
         xi = self._xi(cu)
         slip = xi - self.xi_start
-        self.friction_dissipation += float(np.sum(np.abs(self._friction() * slip)))
-        self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
+        self._friction_work += float(np.sum(np.abs(self._friction(cu) * slip)))
         shear = np.where(self.states == LOCKED, -self.law.k_shear * (xi - self._anchor), 0.0)
         loc = self.pairs.location
         self._loc_state[:] = OPEN  # locations without a contact this step are open
@@ -369,6 +478,8 @@ class ContactTerm(TermBase):
         self.slip_sign = self._committed_sign.copy()
         self._anchor = self._committed_anchor.copy()
         self.normal_force = self._committed_normal.copy()
+        self._flips[:] = 0
+        self.frozen[:] = False
         self._entries = None
 
     # -- measures ------------------------------------------------------------------------
@@ -384,15 +495,38 @@ class ContactTerm(TermBase):
         e += 0.5 * self.law.k_shear * np.sum((xi - self._anchor)[locked] ** 2)
         return float(e)
 
+    def chatter_report(self) -> dict[str, float]:
+        """Chattering guard: frozen contacts (summed over steps), largest tension [N].
+
+        Collective.
+        """
+        from mpi4py import MPI
+
+        comm = self.ctx.comm
+        return {"frozen_contacts": int(comm.allreduce(self.frozen_contacts)),
+                "max_frozen_tension": float(comm.allreduce(self.max_frozen_tension,
+                                                           op=MPI.MAX))}
+
+    def friction_dissipation(self) -> float:
+        """Work dissipated by friction so far [N·mm] (collective)."""
+        return float(self.ctx.comm.allreduce(self._friction_work))
+
     def counts(self) -> dict[str, int]:
-        """Number of contacts per state (this step)."""
+        """Number of contacts per state in this step, over all ranks (collective)."""
         s = self.states if self.pairs is not None else np.zeros(0, np.int8)
-        return {"open": int(np.count_nonzero(s == OPEN)),
-                "sliding": int(np.count_nonzero(s == SLIDING)),
-                "locked": int(np.count_nonzero(s == LOCKED))}
+        local = np.array([np.count_nonzero(s == state) for state in (OPEN, SLIDING, LOCKED)])
+        from .._mpi import allreduce_array
+
+        total = allreduce_array(self.ctx.comm, local)
+        return {"open": int(total[0]), "sliding": int(total[1]), "locked": int(total[2])}
+
+    def total_normal_force(self) -> float:
+        """Sum of the closed contacts' normal forces [N] over all ranks (collective)."""
+        _, forces = self.normal_forces()
+        return float(self.ctx.comm.allreduce(float(forces.sum())))
 
     def normal_forces(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """Positions [mm] (reference slave vertex) and normal forces [N] of closed contacts."""
+        """Positions [mm] (slave vertices) and normal forces [N] of this rank's contacts."""
         if self.pairs is None:
             return np.zeros((0, 2)), np.zeros(0)
         closed = self.states != OPEN

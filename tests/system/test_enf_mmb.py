@@ -9,8 +9,6 @@ from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
 from verification.analytic import enf_compliance, enf_critical_load, enf_propagation
 
-pytestmark = pytest.mark.usefixtures("serial_only")
-
 COARSE = {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60}
 
 
@@ -39,6 +37,7 @@ def _enf_reference(scene):
     return kw, float(enf_critical_load(g.a0, G_IIc=scene.cohesive.G_IIc, **kw))
 
 
+@pytest.mark.usefixtures("serial_only")
 def test_short_enf_run_presses_the_arms_together_behind_the_crack_tip():
     model, result = _run("enf", COARSE)
     _check_contract(result, ("delta", "load", "crack_length", "penetration", "open_close"))
@@ -55,6 +54,7 @@ def test_short_enf_run_presses_the_arms_together_behind_the_crack_tip():
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("serial_only")
 def test_enf_follows_the_analytical_branches():
     model, result = _run("enf", {"loading.steps": 120})
     _check_contract(result, ("delta", "load", "crack_length"))
@@ -83,6 +83,7 @@ def test_enf_follows_the_analytical_branches():
         assert np.abs(err).max() < 0.05, (lo, hi, err)
 
 
+@pytest.mark.usefixtures("serial_only")
 def test_short_mmb_run_reports_the_lever_and_the_mouth_opening():
     model, result = _run("mmb", {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 30,
                                  "loading.max_delta": 0.6})
@@ -96,3 +97,74 @@ def test_short_mmb_run_reports_the_lever_and_the_mouth_opening():
     # mouth opening is the mode-I part: positive and smaller than the lever displacement
     assert 0.0 < last["delta"] < last["lever_displacement"]
     assert last["load"] > 0 and (3 * c - L) > 0
+
+
+@pytest.mark.mpi
+def test_boundary_contact_and_the_lever_under_mpi_say_they_are_serial_only():
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("checks the error on more than one rank (run under mpiexec -n 2)")
+    with pytest.raises(NotImplementedError, match="one MPI rank only"):
+        CDBBMModel(create_scene("enf", overrides={**COARSE, "contact.boundary": True}))
+    with pytest.raises(NotImplementedError, match="run the MMB on one rank"):
+        CDBBMModel(create_scene("mmb", overrides={"mesh.dx": 0.5, "mesh.dy": 0.25}))
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_parallel_enf_matches_serial():
+    """Crack-face contact in parallel: the same curve as one rank, up to the few vertex
+    locations on the partition boundary that get a contact from each side (measured 5e-4)."""
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    if comm.size == 1:
+        pytest.skip("compares a parallel run with a serial one (run under mpiexec -n 2)")
+    scene = create_scene("enf", overrides=COARSE)
+    parallel = CDBBMModel(scene, comm).run(None).history
+    if comm.rank == 0:
+        serial = CDBBMModel(scene, MPI.COMM_SELF).run(None).history
+        assert len(serial) == len(parallel)
+        loads = np.array([[r["load"], q["load"]] for r, q in zip(serial, parallel, strict=True)])
+        np.testing.assert_allclose(loads[:, 1], loads[:, 0], rtol=2e-3, atol=1e-6)
+        assert parallel[-1]["crack_length"] == pytest.approx(serial[-1]["crack_length"])
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_dcb_builds_no_contact_and_enf_no_inertia():
+    dcb = CDBBMModel(create_scene("dcb", overrides={"mesh.dx": 1.0, "mesh.dy": 0.25}))
+    assert dcb.specimen.contact is None
+    assert not any(t.name == "contact" for t in dcb.terms)
+    enf = CDBBMModel(create_scene("enf", overrides=COARSE))
+    names = [t.name for t in enf.terms]
+    assert "contact" in names and "inertia" not in names
+    assert not enf.system.has_mass
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_dynamic_enf_passes_the_crack_jump_with_contact():
+    model, result = _run("enf", {**COARSE, "effects.inertia": True, "material.density": 1.6e-3})
+    assert result.summary["status"] == "completed"
+    hist = result.history
+    assert hist[-1]["crack_length"] > model.scene.geometry.a0 + 3.0
+    assert all(math.isfinite(r["kinetic_energy"]) for r in hist)
+    contact = result.summary["contact"]
+    assert contact["max_penetration"] <= contact["penetration_tolerance"]
+    assert "inertia" in result.summary["terms"] and "contact" in result.summary["terms"]
+    _, peak = _enf_reference(model.scene)
+    assert max(r["load"] for r in hist) == pytest.approx(peak, rel=0.10)
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_enf_with_friction_completes_and_reports_frozen_contacts():
+    # faces at g ≈ 0 behind a moving tip flip open/locked; the guard freezes them
+    _, result = _run("enf", {**COARSE, "contact.friction_angle": 30.0})
+    s = result.summary
+    assert s["status"] == "completed"
+    contact = s["contact"]
+    assert contact["friction_dissipation"] > 0.0
+    assert {"frozen_contacts", "max_frozen_tension"} <= set(contact)
+    assert contact["max_penetration"] <= contact["penetration_tolerance"]
+    # friction on the pressed faces raises the load above the frictionless run
+    assert s["peak_load"] > _run("enf", COARSE)[1].summary["peak_load"]

@@ -217,6 +217,17 @@ def test_default_branch_within_1_5_percent_at_every_step(default_run):
 
 
 @pytest.mark.slow
+def test_default_dissipation_is_fracture_energy_times_crack_advance(default_run):
+    # measured dD/da = 0.9995 G_Ic B (acceptance 2 %)
+    scene, result = default_run
+    g, c = scene.geometry, scene.cohesive
+    crack, dissipated = _arrays(result, "crack_length", "dissipated_energy")
+    grown = crack > g.a0 + 1.0
+    slope = np.polyfit(crack[grown], dissipated[grown], 1)[0]
+    assert slope / (c.G_Ic * g.thickness) == pytest.approx(1.0, abs=DISSIPATION_TOL)
+
+
+@pytest.mark.slow
 def test_default_pre_peak_slope_within_2_percent(default_run):
     scene, result = default_run
     g, m = scene.geometry, scene.material
@@ -226,15 +237,30 @@ def test_default_pre_peak_slope_within_2_percent(default_run):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", ["dcb", "enf"])
+@pytest.mark.parametrize("case", [
+    "dcb",
+    pytest.param("enf", marks=pytest.mark.xfail(
+        reason="measured 109.928, 110.019, 110.144 N (moves 0.091 then 0.125 N): with "
+        "Eq. 32 the interface stiffens at each level (K0 = E/dy, +0.1 % per level); at "
+        "fixed K the moves shrink (enf_fixed_k), docs/reference_fem.md table 4.4",
+        strict=False)),
+    # the same with the interface stiffness of the default mesh at every level, so that
+    # only the discretization changes (measured 109.928, 110.167, 110.191 N)
+    pytest.param("enf_fixed_k", id="enf_fixed_k"),
+])
 def test_refining_twice_moves_the_peak_less_each_time(case):
     # default mesh, then dx and dy halved twice (about 6 min for the DCB, 7 for the ENF)
-    base = create_scene(case, {})
+    extra = {}
+    if case == "enf_fixed_k":
+        case = "enf"
+        extra = {"fem.interface_stiffness": create_scene(case).material.E
+                 / create_scene(case).mesh.dy}
+    base = create_scene(case, extra)
     peaks = []
     for k in range(3):
         f = 0.5**k
-        scene = create_scene(case, {"mesh.dx": base.mesh.dx * f, "mesh.dy": base.mesh.dy * f,
-                                    "fem.steps": 300})
+        scene = create_scene(case, {**extra, "mesh.dx": base.mesh.dx * f,
+                                    "mesh.dy": base.mesh.dy * f, "fem.steps": 300})
         peaks.append(FEMModel(scene, MPI.COMM_WORLD).run(None, stop_below_peak=0.9)
                      .summary["peak_load"])
     moves = np.abs(np.diff(peaks))
