@@ -6,7 +6,9 @@ output folder is derived from those three, so the same run requested by two sect
 sweep's middle variant and a cost-sweep level, say) runs once. :func:`run_all` starts the
 runs as separate processes, ``workers`` at a time (two on a 2-core machine), prints one
 line per finished run with an ETA, and skips a run whose ``summary.json`` already says
-``completed``: stopping the report and starting it again fills in only what is missing.
+``completed`` and was made by the same solver code (a hash of ``cdbbm_fx`` and
+``reference_fem``, :func:`code_fingerprint`): stopping the report and starting it again
+fills in only what is missing, and a code change reruns everything.
 One failing run loses nothing else; its status and stderr tail are kept.
 """
 
@@ -30,7 +32,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RunOutput", "RunSpec", "case_defaults", "load_run", "run_all"]
+__all__ = [
+    "RunOutput",
+    "RunSpec",
+    "case_defaults",
+    "code_fingerprint",
+    "load_run",
+    "run_all",
+]
 
 @cache
 def _defaults(case: str) -> dict[str, Any]:
@@ -170,21 +179,50 @@ def load_run(spec: RunSpec, folder: Path) -> RunOutput:
     return RunOutput(spec, folder, str(summary.get("status", "unknown")), summary, history)
 
 
-def _completed(folder: Path) -> bool:
+@cache
+def code_fingerprint() -> str:
+    """A hash of the solvers' sources (cdbbm_fx, reference_fem).
+
+    A completed run made by other code is not reused.
+    """
+    import cdbbm_fx
+
+    digest = hashlib.sha1()
+    roots = [Path(cdbbm_fx.__file__).parent]
     try:
-        return json.loads((folder / "summary.json").read_text()).get("status") == "completed"
+        import reference_fem
+
+        roots.append(Path(reference_fem.__file__).parent)
+    except ModuleNotFoundError:
+        pass
+    for root in roots:
+        for path in sorted(root.rglob("*.py")):
+            digest.update(path.relative_to(root.parent).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _reusable(folder: Path) -> dict[str, Any] | None:
+    """The process record of a completed run made by the current code, else None."""
+    try:
+        if json.loads((folder / "summary.json").read_text()).get("status") != "completed":
+            return None
+        info = json.loads((folder / "process.json").read_text())
     except (OSError, ValueError):
-        return False
+        return None
+    return info if info.get("code") == code_fingerprint() else None
+
+
+def _completed(folder: Path) -> bool:
+    return _reusable(folder) is not None
 
 
 def _execute(spec: RunSpec, folder: Path) -> RunOutput:
-    done = load_run(spec, folder)
-    if done.status == "completed":
+    info_done = _reusable(folder)
+    if info_done is not None:
+        done = load_run(spec, folder)
         done.reused = True
-        try:  # what the run that made it measured
-            done.process = json.loads((folder / "process.json").read_text())
-        except (OSError, ValueError):
-            pass
+        done.process = info_done  # what the run that made it measured
         return done
     t0 = time.perf_counter()
     folder.mkdir(parents=True, exist_ok=True)
@@ -204,6 +242,7 @@ def _execute(spec: RunSpec, folder: Path) -> RunOutput:
         "returncode": proc.returncode,
         "stderr": log.read_text(encoding="utf-8", errors="replace")[-2000:],
         "cpu_time_s": usage.ru_utime + usage.ru_stime,
+        "code": code_fingerprint(),
     }
     if proc.returncode == -9:
         info["stderr"] += f"\nstopped after {TIMEOUT_S:g} s"

@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import pytest
 
+from verification import runner
 from verification.cases import ENF
 from verification.document import Document
 from verification.fracture import Variant, specs_for
@@ -29,7 +30,7 @@ def tiny():
     )
 
 
-def test_tiny_profile_runs_resumes_and_reports(tiny, tmp_path):
+def test_tiny_profile_runs_resumes_and_reports(tiny, tmp_path, monkeypatch):
     lines: list[str] = []
     assert len({s.key for s in specs_for(tiny, True)}) == 3
     data = run_fracture_cases({"enf": tiny}, quick=True, root=tmp_path, progress=lines.append)
@@ -66,6 +67,11 @@ def test_tiny_profile_runs_resumes_and_reports(tiny, tmp_path):
     assert sum("reused" in line for line in again) == 2
     assert (data2["enf"]["variants"]["tau_c=180"]["methods"]["cdbbm"]["errors"]
             == entry["methods"]["cdbbm"]["errors"])
+    # a run made by other solver code is not reused
+    folder = tmp_path / specs_for(tiny, True)[0].key
+    assert runner._reusable(folder) is not None
+    monkeypatch.setattr(runner, "code_fingerprint", lambda: "other code")
+    assert runner._reusable(folder) is None
 
 
 def test_verify_rejects_an_unknown_case(tmp_path, capsys):
@@ -75,3 +81,4 @@ def test_verify_rejects_an_unknown_case(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unknown case 'beam'" in err and "enf" in err
     assert not (tmp_path / "runs").exists()
+
