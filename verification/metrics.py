@@ -150,7 +150,9 @@ def load_at(curve: Curve, x: float, *, side: str = "auto") -> float | None:
         ``side="auto"``).
     """
     d, p = curve.delta, curve.load
-    slack = 1e-6 * max(abs(x), 1e-300)  # a run ending a rounding short of the last opening
+    # a run may end a hair short of the last opening (the measured Δ is not the prescribed
+    # one: 1.19998 for 1.2 mm); within 0.1 % the end point is used
+    slack = 1e-3 * max(abs(x), 1e-300)
     if x < d[0] - slack or x > d[-1] + slack:
         return None
     x = min(max(x, float(d[0])), float(d[-1]))

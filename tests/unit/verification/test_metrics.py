@@ -61,6 +61,9 @@ def test_load_at_reads_each_branch():
     assert load_at(c, xb, side="pre") == pytest.approx(c.load[i0])
     assert load_at(c, xb, side="post") == pytest.approx(c.load[i1])
     assert load_at(c, 5.0) is None
+    end = float(c.delta[-1])
+    assert load_at(c, end * 1.0005) == pytest.approx(c.load[-1])  # a hair past the end
+    assert load_at(c, end * 1.01) is None
 
 
 def test_peak_error():
