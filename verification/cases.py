@@ -1,0 +1,272 @@
+# SPDX-License-Identifier: MIT
+"""The fracture cases of the report (paper Secs. 7.2–7.4) as :class:`FractureCase` records.
+
+Each record says which runs the report makes (variants × methods, at the profile's
+resolution, plus the accuracy–cost sweep), which analytical curve is the reference, where
+the pointwise errors are sampled and which tolerances apply (and where they come from).
+
+Choices, documented here and in the report:
+
+* **ENF τc** (Fig. 19). The paper's text sweeps τc = 150, 180, 210 MPa (Fig. 19) while its
+  Table 1 lists 200/220/240 and Fig. 18 uses 220. The scene default is Table 1's middle
+  220 MPa; the report runs both triples (one figure each). LEFM does not depend on τc.
+* **MMB strengths** (Figs. 23–24). With the paper's σc, τc = 4–10 MPa the cohesive zone
+  length E·G_c/σc² ≈ 1.4 m (σc = 7) is far longer than the 30 mm specimen: the whole
+  ligament softens before the crack moves and LEFM does not apply. Those runs are compared
+  with the analytical curves and between the methods, but pass/fail rests on the methods'
+  agreement only. A variant with σc = 50, τc = 100 MPa (zone ≈ 28 mm … 7 mm) is where
+  LEFM applies; it carries the pass/fail against theory and the cost sweep.
+* **MMB opening**: Δ is the crack-mouth opening at the loaded end (the paper's Eqs. 46–48,
+  Eq. 48 corrected); the reference is beam theory with the quadratic criterion (the
+  cohesive law's), the linear criterion is drawn beside it. Plain beam theory ignores the
+  root rotation: the pre-peak slope is ≈ 23 % stiffer than the 2D specimen
+  ((a0 + χh)³/a0³ ≈ 1.23, Williams' χ), and the peak sits at a smaller opening; the
+  corrected beam theory (:func:`verification.analytic.mmb_corrected_curve`) is drawn and
+  its errors are reported beside the plain one's. The ENF likewise gets the corrected
+  curve (crack correction 0.42χh and shear, ``analytic.enf_corrected_*``).
+* **Tolerances** are the acceptance figures of issues #3 (DCB: 2 % on the propagation
+  branch Δ = 0.75–1.5 mm, 3 % at 0.5 mm) and #4 (ENF: 5 % on the branches, 8 % on the
+  peak; MMB: 8 % on the peak and the propagation branch, so the two pre-peak MMB samples
+  are reported, not checked). The methods' agreement (CDBBM-to-FE curve distance within
+  5 %) is this report's own choice.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import dcb as dcb_study
+from .analytic import (
+    dcb_curve,
+    enf_corrected_compliance,
+    enf_corrected_initiation_load,
+    enf_corrected_propagation,
+    enf_crack_correction,
+    enf_displacement_control_curve,
+    mmb_corrected_curve,
+    mmb_curve,
+)
+from .fracture import FractureCase, Variant
+from .metrics import displacement_control_view
+
+__all__ = ["CASES", "DCB", "ENF", "MMB"]
+
+Curves = dict[str, tuple[np.ndarray, np.ndarray]]
+
+
+def _geo(p: dict[str, Any]) -> dict[str, Any]:
+    return {"length": p["geometry.length"], "a0": p["geometry.a0"],
+            "h": p["geometry.half_height"], "B": p["geometry.thickness"],
+            "E": p["material.E"]}
+
+
+def _dcb_theory(p: dict[str, Any]) -> Curves:
+    kw: dict[str, Any] = {**_geo(p), "nu": p["material.nu"], "G_Ic": p["cohesive.G_Ic"],
+                          "max_delta": p["loading.max_delta"]}
+    plain, corrected = dcb_curve(**kw), dcb_curve(**kw, root_rotation=True)
+    return {"beam theory": (plain[0], plain[1]),
+            "beam theory, root rotation": (corrected[0], corrected[1])}
+
+
+def _enf_theory(p: dict[str, Any]) -> Curves:
+    g = _geo(p)
+    d, load, _ = enf_displacement_control_curve(**g, G_IIc=p["cohesive.G_IIc"],
+                                                max_delta=p["loading.max_delta"])
+    return {"beam theory (displacement control)": (d, load),
+            "corrected beam theory (crack correction, shear)": _enf_corrected(p)}
+
+
+def _enf_corrected(p: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """The corrected ENF path (analytic.enf_corrected_*) as displacement control sees it.
+
+    Linear to the corrected initiation load, then the propagation branches for the true
+    crack length from a0 to (nearly) 2L − 0.42χh; the snap-back is reduced by
+    :func:`verification.metrics.displacement_control_view` (a vertical drop), and the
+    curve is cut at ``loading.max_delta``.
+    """
+    g = _geo(p)
+    kw = {"L": g["length"] / 2, "h": g["h"], "B": g["B"], "E": g["E"], "nu": p["material.nu"]}
+    G = p["cohesive.G_IIc"]
+    p0 = enf_corrected_initiation_load(a0=g["a0"], G_IIc=G, **kw)
+    c0 = float(enf_corrected_compliance(g["a0"], **kw)[()])
+    a_end = g["length"] - enf_crack_correction(h=g["h"], E=g["E"], nu=p["material.nu"])
+    a = np.linspace(g["a0"], a_end - 1e-3, 2000)
+    d2, p2 = enf_corrected_propagation(a, G_IIc=G, **kw)
+    d, load = displacement_control_view(np.concatenate([[0.0, p0 * c0], d2]),
+                                        np.concatenate([[0.0, p0], p2]))
+    end = p["loading.max_delta"]
+    if d[-1] <= end:
+        return d, load
+    keep = d < end
+    last = int(np.flatnonzero(keep)[-1])  # close the curve at Δ = max_delta exactly
+    top = np.interp(end, [d[last], d[last + 1]], [load[last], load[last + 1]])
+    return np.append(d[keep], end), np.append(load[keep], top)
+
+
+def _mmb_theory(p: dict[str, Any]) -> Curves:
+    g = _geo(p)
+    kw = {**g, "G_Ic": p["cohesive.G_Ic"], "G_IIc": p["cohesive.G_IIc"],
+          "lever_c": p["geometry.lever_c"], "max_delta": 1.5 * p["loading.max_delta"]}
+    out: Curves = {}
+    for crit in ("quadratic", "linear"):
+        d, load, _ = mmb_curve(criterion=crit, **kw)
+        out[f"beam theory, {crit} criterion"] = (d, load)
+    # corrected beam theory (root rotation and shear, analytic.mmb_corrected_curve):
+    # explains the softer pre-peak slope of the 2D specimen; drawn and reported, not the
+    # pass/fail reference
+    d, load, _ = mmb_corrected_curve(**kw, nu=p["material.nu"])
+    out["corrected beam theory (root rotation, shear), quadratic"] = (d, load)
+    return out
+
+
+def _grid(levels: list[tuple[float, float, int | None]]) -> list[dict[str, Any]]:
+    out = []
+    for dx, dy, steps in levels:
+        lv: dict[str, Any] = {"mesh.dx": dx, "mesh.dy": dy}
+        if steps is not None:
+            lv["loading.steps"] = steps
+        out.append(lv)
+    return out
+
+
+def _dcb_variants() -> tuple[Variant, ...]:
+    out = []
+    for name, over in dcb_study.VARIANTS.items():
+        methods = ("cdbbm", "fem") if f"fem:{name}" in dcb_study.FEM_VARIANTS else ("cdbbm",)
+        fig = "fig14" if name.startswith("sigma_c") else (
+            "fig15" if name.startswith("G_Ic") else name.split("=")[0])
+        out.append(Variant(name, dict(over), (fig,), methods))
+    return tuple(out)
+
+
+DCB = FractureCase(
+    case="dcb",
+    title="DCB: every run's metrics, both methods (paper Sec. 7.2)",
+    variants=_dcb_variants(),
+    figures={},  # Figs. 14–15 and Table 2 are drawn by the DCB section (verification/dcb.py)
+    resolution={},  # the DCB study's runs (verification/dcb.py) at the default resolution
+    theory=_dcb_theory,
+    openings=dcb_study.SAMPLE_OPENINGS,
+    tolerances={"sample": 0.02, "sample_at": {0.5: 0.03}, "peak": None, "methods": 0.05},
+    tolerance_source="issue #3: 2 % at Δ = 0.75–1.5 mm and 3 % at 0.5 mm; the LEFM peak "
+    "is a cusp the cohesive model rounds off, so the peak is reported, not checked",
+    cost_base={},
+    cost={
+        ("quick", "cdbbm"): _grid([(1.0, 0.5, 75), (0.5, 0.2, 75), (0.5, 0.2, 150),
+                                   (0.25, 0.1, 150), (0.125, 0.05, 300)]),
+        ("full", "cdbbm"): _grid([(1.0, 0.5, 75), (0.5, 0.2, 75), (0.5, 0.2, 150),
+                                  (0.25, 0.1, 75), (0.25, 0.1, 150), (0.25, 0.1, 300),
+                                  (0.125, 0.05, 300)]),
+        ("quick", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.2, None), (0.25, 0.1, None)]),
+        ("full", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.2, None), (0.25, 0.1, None),
+                                (0.125, 0.05, None)]),
+    },
+    delta_label="opening Δ [mm]",
+    distance_from=0.5,
+    notes=("Distance over Δ = 0.5–1.5 mm (the Table-2 range: the propagation branch).",),
+)
+
+_ENF_QUICK = {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60}
+_ENF_FULL = {"mesh.dx": 0.3, "mesh.dy": 0.1, "loading.steps": 120}
+
+ENF = FractureCase(
+    case="enf",
+    title="ENF, mode II with contact (paper Sec. 7.3, Figs. 18–19)",
+    variants=tuple(
+        [Variant(f"tau_c={t}", {"cohesive.tau_c": float(t)}, ("fig19",))
+         for t in (150, 180, 210)]
+        + [Variant(f"tau_c={t}", {"cohesive.tau_c": float(t)}, ("fig19_table1",))
+           for t in (200, 220, 240)]),
+    figures={"fig19": "ENF, τc = 150/180/210 MPa (paper Fig. 19, text)",
+             "fig19_table1": "ENF, τc = 200/220/240 MPa (paper Table 1)"},
+    resolution={("quick", "cdbbm"): _ENF_QUICK, ("quick", "fem"): _ENF_QUICK,
+                ("full", "cdbbm"): _ENF_FULL, ("full", "fem"): _ENF_FULL},
+    theory=_enf_theory,
+    openings=(0.3, 0.5, 0.8, 1.0, 1.2),
+    jump=True,
+    tolerances={"sample": 0.05, "peak": 0.08, "methods": 0.05},
+    tolerance_source="issue #4: the branches within 5 % (before the peak, after the drop "
+    "for a ≤ L and a > L), the peak within 8 % of the linear-elastic value",
+    cost_base={},  # the scene default, τc = 220 MPa (Table 1, Fig. 18)
+    cost={
+        ("quick", "cdbbm"): _grid([(1.2, 0.5, 30), (0.6, 0.25, 30), (0.6, 0.25, 60),
+                                   (0.6, 0.25, 120)]),
+        ("full", "cdbbm"): _grid([(1.2, 0.5, 30), (0.6, 0.25, 30), (0.6, 0.25, 60),
+                                  (0.6, 0.25, 120), (0.3, 0.1, 60), (0.3, 0.1, 120)]),
+        ("quick", "fem"): _grid([(1.2, 0.5, None), (0.6, 0.25, None), (0.3, 0.1, None)]),
+        ("full", "fem"): _grid([(1.2, 0.5, None), (0.6, 0.25, None), (0.3, 0.1, None),
+                                (0.15, 0.05, None)]),
+    },
+    delta_label="mid-span deflection Δ [mm]",
+    notes=("Branch-wise comparison: the drop window between the two curves' drops is left "
+           "out of the sample errors and the distance; the drop is measured once, by the "
+           "peak-load error and the peak-deflection error (see verification/metrics.py).",
+           "τc: the paper's text sweeps 150/180/210 MPa (Fig. 19), its Table 1 lists "
+           "200/220/240 MPa and Fig. 18 uses 220 MPa, the scene default. Both triples run; "
+           "LEFM does not depend on τc. The dotted curve is the corrected beam theory "
+           "(Wang–Williams crack correction 0.42χh and Timoshenko shear, peak 114.2 N "
+           "instead of 117.7 N); pass/fail stays against the plain theory of the paper "
+           "(Eqs. 42–45), results.json has the errors against both.",),
+)
+
+_MMB_BASE = {"loading.max_delta": 3.0}  # the scene default too (analytic path to 3 mm)
+_MMB_QUICK = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 60}
+_MMB_FULL = {"mesh.dx": 0.25, "mesh.dy": 0.1, "loading.steps": 120}
+_MMB_LEFM = {"cohesive.sigma_c": 50.0, "cohesive.tau_c": 100.0}
+
+
+def _mmb_variant(name: str, sigma: float, tau: float, figures: tuple[str, ...],
+                 lefm: bool = False) -> Variant:
+    return Variant(name, {**_MMB_BASE, "cohesive.sigma_c": sigma, "cohesive.tau_c": tau},
+                   figures, lefm=lefm)
+
+
+MMB = FractureCase(
+    case="mmb",
+    title="MMB, mixed mode with its lever (paper Sec. 7.4, Figs. 22–24)",
+    variants=(
+        _mmb_variant("sigma_c=4", 4.0, 7.0, ("fig23",)),
+        _mmb_variant("sigma_c=tau_c=7", 7.0, 7.0, ("fig23", "fig24")),
+        _mmb_variant("sigma_c=10", 10.0, 7.0, ("fig23",)),
+        _mmb_variant("tau_c=4", 7.0, 4.0, ("fig24",)),
+        _mmb_variant("tau_c=10", 7.0, 10.0, ("fig24",)),
+        _mmb_variant("sigma_c=50,tau_c=100", 50.0, 100.0, ("mmb_lefm",), lefm=True),
+    ),
+    figures={"fig23": "MMB, τc = 7 MPa, σc = 4/7/10 MPa (paper Fig. 23)",
+             "fig24": "MMB, σc = 7 MPa, τc = 4/7/10 MPa (paper Fig. 24)",
+             "mmb_lefm": "MMB, σc = 50, τc = 100 MPa (where LEFM applies)"},
+    resolution={("quick", "cdbbm"): _MMB_QUICK, ("quick", "fem"): _MMB_QUICK,
+                ("full", "cdbbm"): _MMB_FULL, ("full", "fem"): _MMB_FULL},
+    theory=_mmb_theory,
+    openings=(0.25, 0.5, 1.0, 1.5, 2.0),
+    tolerances={"sample": 0.08, "sample_at": {0.25: None, 0.5: None}, "peak": 0.08,
+                "methods": 0.05},
+    tolerance_source="issue #4: the peak and the propagation branch (Δ ≥ 1 mm here) within "
+    "8 % of the quadratic-criterion curve; the pre-peak samples are reported only",
+    cost_base={**_MMB_BASE, **_MMB_LEFM},
+    cost={
+        ("quick", "cdbbm"): _grid([(1.0, 0.5, 30), (0.5, 0.25, 30), (0.5, 0.25, 60),
+                                   (0.5, 0.25, 120)]),
+        ("full", "cdbbm"): _grid([(1.0, 0.5, 30), (0.5, 0.25, 30), (0.5, 0.25, 60),
+                                  (0.5, 0.25, 120), (0.25, 0.1, 60), (0.25, 0.1, 120)]),
+        ("quick", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.25, None), (0.25, 0.1, None)]),
+        ("full", "fem"): _grid([(1.0, 0.5, None), (0.5, 0.25, None), (0.25, 0.1, None),
+                                (0.125, 0.05, None)]),
+    },
+    delta_label="crack-mouth opening Δ [mm]",
+    notes=("With the paper's strengths (σc, τc = 4–10 MPa) the cohesive zone E·G_c/σc² "
+           "(≈ 1.4 m for σc = 7 MPa) is far longer than the specimen: LEFM does not apply "
+           "and those runs are checked against the other method only; the σc = 50, "
+           "τc = 100 MPa variant is checked against theory.",
+           "The pre-peak slope of the 2D specimen is below plain beam theory by Williams' "
+           "root rotation ((a0 + χh)³/a0³ ≈ 1.23), which also moves the peak to a larger "
+           "opening; the dotted curve is the corrected beam theory (a + χh for mode I, "
+           "a + 0.42χh for mode II, and shear; analytic.mmb_corrected_curve). The "
+           "pass/fail reference stays the plain theory the paper uses; results.json also "
+           "has every run's errors against the corrected curve (other_references).",),
+)
+
+#: The fracture cases by name.
+CASES: dict[str, FractureCase] = {"dcb": DCB, "enf": ENF, "mmb": MMB}
