@@ -16,6 +16,12 @@ the monotone secant iteration as a fallback, exactly as the quasi-static solver
 :math:`v_{n+1} = 2 (a_{n+1} - a_n)/\Delta t - v_n`, and ``dynamic_ratio`` × that is carried
 into the next step.
 
+The secant fallback's state is polished by Newton (its monotone iteration ratchets every
+spring's history to the largest opening of any iterate, damage the converged state never
+worked for). Newton also accepts a stall whose best residual is below
+``stall_tolerance`` (1e-8) × |b|: a spring at a kink of its law (history reached, softening
+or unloading) can stop it a few digits short of its 1e-12.
+
 Step control: the base step is ``t_end / num_steps``. A step whose iteration fails is
 halved (``max_cuts`` times at most) and retried from the committed state; the inertia term
 :math:`2M/\Delta t^2` grows as :math:`\Delta t` shrinks, so a local snap-back at the crack
@@ -152,8 +158,14 @@ class DynamicCrackStepper:
         self.total_iterations = 0
         self.total_cuts = 0
         self.fallbacks = 0
+        self.polished = 0  # secant fallbacks made consistent by Newton
+        self.unpolished = 0  # secant fallbacks whose Newton polish failed (kept as solved)
         self.smallest_dt = self.dt
         self.stall_limit = 3  # Newton iterations without halving the best |r|: cut
+        # ... unless the best |r| is below stall_tolerance·|b|: accepted (stall_accepts)
+        self.stall_tolerance = 1e-8
+        self.stall_accepts = 0
+        self._best: Any = None
         self.easy_iterations = 4  # a step this easy lets the next one double
         # serial: one LU + Woodbury solver (cdbbm_fx.lowrank) per step size, since Δt
         # enters the operator as 2M/Δt² (full rank); the least recently used beyond
@@ -384,6 +396,7 @@ class DynamicCrackStepper:
         self.fallbacks += 1
         self.cohesive.reset_trial()
         a.copy(x)
+        secant_rhs = b
         if self.contact is not None:  # the secant solves A x = b + f_c
             from petsc4py import PETSc
 
@@ -392,20 +405,40 @@ class DynamicCrackStepper:
                     np.zeros(self.system.ctx.num_local_dofs))
             f.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
             f.axpy(1.0, b)
-            ok, more = self._secant(base, A, reference, f, x, solver,
-                                    max_iterations=10 * self.max_iterations)
-        else:
-            ok, more = self._secant(base, A, reference, b, x, solver,
-                                    max_iterations=10 * self.max_iterations)
-        return ok, its + more
+            secant_rhs = f
+        ok, more = self._secant(base, A, reference, secant_rhs, x, solver,
+                                max_iterations=10 * self.max_iterations)
+        its += more
+        if ok:
+            # The monotone iteration ratchets the histories: a spring keeps the largest
+            # opening of any iterate, more than the converged state has, and that damage
+            # was never worked for (it shows as energy created in W - U - K - D). Newton
+            # from the secant's state, with the histories taken from the committed step
+            # again, finds the consistent equilibrium next to it.
+            saved = self.cohesive.snapshot()
+            x.copy(work)
+            polished, more = self._newton(base, A, reference, b, x, r, dx, q, solver)
+            its += more
+            if polished:
+                self.polished += 1
+            else:
+                self.cohesive.restore(saved)
+                work.copy(x)
+                self.unpolished += 1
+        return ok, its
 
     def _newton(self, base: Any, A: Any, reference: Any, b: Any, x: Any, r: Any, dx: Any,
                 q: Any, solver: Solver) -> tuple[bool, int]:
         """Newton with the consistent tangent and a backtracking line search on |r|."""
         coh = self.cohesive
+        coh.begin_attempt()
         b_norm = b.norm()
         r_norm = self._residual(x, base, b, r, q)
         stalled, best = 0, r_norm
+        best_kept = r_norm
+        if self._best is None:
+            self._best = x.duplicate()
+        x.copy(self._best)
         for it in range(1, self.max_iterations + 1):
             if it > 1 and r_norm <= self.residual_tolerance * b_norm:
                 return True, it - 1
@@ -426,7 +459,18 @@ class DynamicCrackStepper:
                 best, stalled = r_norm, 0
             else:
                 stalled += 1
+            if r_norm < best_kept:
+                best_kept = r_norm
+                x.copy(self._best)
             if stalled >= self.stall_limit:
+                if best_kept <= self.stall_tolerance * b_norm:
+                    # a spring at a kink of its law (softening/unloading at its history)
+                    # stops Newton a few digits short: the best iterate is in equilibrium
+                    # to stall_tolerance, far below what the energies resolve
+                    self._best.copy(x)
+                    self._residual(x, base, b, r, q)  # the springs' state of that iterate
+                    self.stall_accepts += 1
+                    return True, it
                 return False, it
         return False, self.max_iterations
 

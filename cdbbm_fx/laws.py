@@ -88,7 +88,11 @@ between the envelope and the secant). When a spring fails, the elastic energy it
 at that moment, :math:`\tfrac12 k_{sec}\delta^2` per mode (tensile and shear parts only),
 is released at once and counted as dissipated, so its dissipated energy is fixed at
 :math:`\sum_{modes} \big[G(\kappa) - \tfrac12 k_{sec}(\kappa)(\kappa^2 - \delta^2)\big]`,
-which is the total work done on the spring. This is :math:`\sum_{modes} G(\kappa)` when
+which is the total work done on the spring. "At that moment" is the point of the opening
+path from the last evaluated state (:attr:`CohesiveState.normal_opening`,
+:attr:`~CohesiveState.shear_opening`) to the new openings where the failure measure reaches
+1, not the end of the path: an implicit step that removes a spring leaves it opened further
+than it ever resisted (``_work_to_failure``). This is :math:`\sum_{modes} G(\kappa)` when
 every mode is at its largest opening at failure (pure-mode and proportional paths), and
 :math:`G_c` per mode that reached :math:`\delta_f`. The value is stored in
 :attr:`CohesiveState.failure_energy` because it depends on the openings at failure, which
@@ -509,6 +513,10 @@ class CohesiveState:
         failure_energy: Energy per area dissipated by each failed spring, fixed when it
             failed (N/mm); 0 for intact springs and for springs created failed (pre-cracks).
             ``None`` means zeros.
+        normal_opening: Normal opening δ_n (mm) this state was evaluated at (signed);
+            the start of the opening path of the next evaluation. ``None`` means zeros.
+        shear_opening: Shear opening δ_s (mm) this state was evaluated at (signed).
+            ``None`` means zeros.
 
     Raises:
         ValueError: If the arrays are not 1-D of one length, or a history is negative or
@@ -519,17 +527,23 @@ class CohesiveState:
     kappa_shear: FloatArray
     failed: BoolArray
     failure_energy: FloatArray | None = None
+    normal_opening: FloatArray | None = None
+    shear_opening: FloatArray | None = None
 
     def __post_init__(self) -> None:
         self.kappa_normal = np.array(self.kappa_normal, dtype=np.float64)
         self.kappa_shear = np.array(self.kappa_shear, dtype=np.float64)
         self.failed = np.array(self.failed, dtype=np.bool_)
         n = self.kappa_normal.shape
-        if self.failure_energy is None:
-            self.failure_energy = np.zeros(n, dtype=np.float64)
-        else:
-            self.failure_energy = np.array(self.failure_energy, dtype=np.float64)
-        for name in ("kappa_normal", "kappa_shear", "failed", "failure_energy"):
+        for name in ("failure_energy", "normal_opening", "shear_opening"):
+            value = getattr(self, name)
+            setattr(self, name, np.zeros(n, dtype=np.float64) if value is None
+                    else np.array(value, dtype=np.float64))
+        if not (np.all(np.isfinite(self.normal_opening))
+                and np.all(np.isfinite(self.shear_opening))):
+            raise ValueError("CohesiveState openings must be finite")
+        for name in ("kappa_normal", "kappa_shear", "failed", "failure_energy",
+                     "normal_opening", "shear_opening"):
             a = getattr(self, name)
             if a.ndim != 1 or a.shape != n:
                 raise ValueError(
@@ -565,6 +579,8 @@ class CohesiveState:
             kappa_shear=self.kappa_shear.copy(),
             failed=self.failed.copy(),
             failure_energy=None if self.failure_energy is None else self.failure_energy.copy(),
+            normal_opening=None if self.normal_opening is None else self.normal_opening.copy(),
+            shear_opening=None if self.shear_opening is None else self.shear_opening.copy(),
         )
 
 
@@ -689,12 +705,12 @@ def evaluate_cohesive(
     dmg_s = np.where(failed, 1.0, 1.0 - ks_sec / las.stiffness)
     damage = np.maximum(dmg_n, dmg_s)
 
-    # Energy dissipated by springs failing now: the work done on them, i.e. the intact
-    # dissipation plus the released elastic energy (tensile and shear parts).
-    released = lan.dissipated(kn) + 0.5 * kn_sec * dn_pos**2
-    released += las.dissipated(ks) + 0.5 * ks_sec * ds_abs**2
+    # Energy dissipated by springs failing now: the work done on them up to the point of
+    # the opening path where they fail (see _work_to_failure).
     old_fe = state.failure_energy if state.failure_energy is not None else np.zeros(n)
-    failure_energy = np.where(newly_failed, released, old_fe)
+    failure_energy = old_fe.copy()
+    if np.any(newly_failed):
+        failure_energy[newly_failed] = _work_to_failure(law, state, dn, ds, newly_failed)
 
     response = CohesiveResponse(
         normal_traction=tn,
@@ -712,9 +728,66 @@ def evaluate_cohesive(
         shear_damage=dmg_s,
     )
     trial = CohesiveState(
-        kappa_normal=kn, kappa_shear=ks, failed=failed, failure_energy=failure_energy
+        kappa_normal=kn, kappa_shear=ks, failed=failed, failure_energy=failure_energy,
+        normal_opening=dn.copy(), shear_opening=ds.copy(),
     )
     return response, trial
+
+
+def _work_to_failure(
+    law: MixedModeLaw,
+    state: CohesiveState,
+    dn: FloatArray,
+    ds: FloatArray,
+    rows: BoolArray,
+) -> FloatArray:
+    r"""Work per area done on springs that fail between ``state`` and the openings ``dn, ds``.
+
+    A failed spring carries nothing, so the work done on it stops where it fails. Along
+    the straight opening path :math:`\delta(s) = \delta^0 + s(\delta - \delta^0)`,
+    :math:`s \in [0, 1]`, from the openings of ``state`` to the new ones, the histories are
+    :math:`\kappa(s) = \max(\kappa^0, \langle\delta_n(s)\rangle)` and
+    :math:`\max(\kappa^0_s, |\delta_s(s)|)` (a linear function's largest magnitude on an
+    interval is at an end), so the failure measure
+    :math:`f(s) = \max\big(\sum (G/G_c)^p, \kappa_n/\delta_{fn}, \kappa_s/\delta_{fs}\big)`
+    grows with :math:`s`; the spring fails at :math:`s^*` with :math:`f(s^*) = 1` (found by
+    bisection). The work done on it is the intact dissipation plus the elastic energy it
+    stores there, :math:`\sum_{modes} [G(\kappa^*) - \frac12 k_{sec}(\kappa^*)
+    (\kappa^{*2} - \delta^{*2})]`.
+
+    Evaluating this at the end of the path instead (where an implicit solve leaves a spring
+    it has just removed) books the energy of openings the spring never resisted: under mixed
+    mode up to :math:`G_{Ic} + G_{IIc}` per area, more than the criterion allows, so the
+    dissipation would exceed the energy the structure lost.
+    """
+    lan, las = law.normal, law.shear
+    p = law.criterion.power
+    dn0, ds0 = state.normal_opening[rows], state.shear_opening[rows]
+    kn0, ks0 = state.kappa_normal[rows], state.kappa_shear[rows]
+    ddn, dds = dn[rows] - dn0, ds[rows] - ds0
+
+    def path(s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        on, os_ = dn0 + s * ddn, ds0 + s * dds
+        return np.maximum(kn0, np.maximum(on, 0.0)), np.maximum(ks0, np.abs(os_)), on, os_
+
+    def measure(s: FloatArray) -> FloatArray:
+        kn, ks, _, _ = path(s)
+        g1, g2 = law.mode_energies(kn, ks)
+        crit = (g1 / lan.fracture_energy) ** p + (g2 / las.fracture_energy) ** p
+        return np.maximum(crit, np.maximum(kn / lan.final_opening, ks / las.final_opening))
+
+    lo, hi = np.zeros(dn0.size), np.ones(dn0.size)
+    lo[measure(lo) >= 1.0] = 0.0  # already at failure at the start: s* = 0
+    hi[measure(lo) >= 1.0] = 0.0
+    for _ in range(60):  # interval 2^-60: below round-off of the openings
+        mid = 0.5 * (lo + hi)
+        past = measure(mid) >= 1.0
+        hi = np.where(past, mid, hi)
+        lo = np.where(past, lo, mid)
+    kn, ks, on, os_ = path(hi)
+    work = lan.dissipated(kn) + 0.5 * lan.secant(kn) * np.maximum(on, 0.0) ** 2
+    work += las.dissipated(ks) + 0.5 * las.secant(ks) * os_**2
+    return np.asarray(work, dtype=np.float64)
 
 
 def dissipated_energy_density(law: MixedModeLaw, state: CohesiveState) -> FloatArray:

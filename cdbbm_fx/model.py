@@ -744,6 +744,9 @@ class _FracturePlan(_PlanBase):
                     **contact.chatter_report(),
                 }
             summary["newton_polishes"] = getattr(self.stepper, "polished", 0)
+            if hasattr(self.stepper, "unpolished"):  # dynamic: secant states kept unpolished
+                summary["unpolished_fallbacks"] = self.stepper.unpolished
+                summary["newton_stall_accepts"] = self.stepper.stall_accepts
             if self.stepper.solver is not None:
                 summary["factorizations"] = self.stepper.solver.factorizations
                 summary["linear_solves"] = self.stepper.solver.solves

@@ -305,6 +305,10 @@ class CohesiveTerm(SpringTermBase):
         self._entries = None
         self._reset_flips()
 
+    def begin_attempt(self) -> None:
+        """Start a Newton attempt from the committed state (branch-switch counts)."""
+        self._reset_flips()
+
     def _reset_flips(self) -> None:
         self._flips = np.zeros(self.springs.size, dtype=np.int64)
         self._last_softening: npt.NDArray[np.bool_] | None = None
@@ -320,6 +324,8 @@ class CohesiveTerm(SpringTermBase):
             "kappa_shear": st.kappa_shear.copy(),
             "failed": st.failed.copy(),
             "failure_energy": np.asarray(st.failure_energy).copy(),
+            "normal_opening": np.asarray(st.normal_opening).copy(),
+            "shear_opening": np.asarray(st.shear_opening).copy(),
             "damage": self.damage.copy(),
             "k_normal": np.asarray(self._committed_springs.k_normal).copy(),
             "k_shear": np.asarray(self._committed_springs.k_shear).copy(),
@@ -337,7 +343,7 @@ class CohesiveTerm(SpringTermBase):
                              f"this rank has {n}")
         self.state = CohesiveState(
             state["kappa_normal"], state["kappa_shear"], state["failed"],
-            state["failure_energy"],
+            state["failure_energy"], state["normal_opening"], state["shear_opening"],
         )
         self.trial = self.state.copy()
         self.damage = np.array(state["damage"], dtype=np.float64)

@@ -182,10 +182,13 @@ def test_non_proportional_failure_dissipates_total_work(law):
     # intact tractions at the failure point (just before it snaps)
     tn = h["tn"].copy()
     ts = h["ts"].copy()
+    # the work stops where the spring fails (s_fail), not at the last opening s_end
     tn[-1] = lan.secant(kn) * b
-    ts[-1] = las.envelope(s_end)
+    ts[-1] = las.envelope(s_fail)
+    ds_work = ds_path.copy()
+    ds_work[-1] = s_fail
     w_n, sum_n = trapezoid_work(tn * AREA, dn_path)
-    w_s, sum_s = trapezoid_work(ts * AREA, ds_path)
+    w_s, sum_s = trapezoid_work(ts * AREA, ds_work)
     total = w_n[-1] + w_s[-1]
     dissipated = dissipated_energy_density(law, h["state"][-1])[0] * AREA
     tol = roundoff_tol(dn_path.size, sum_n + sum_s)
@@ -610,3 +613,25 @@ def test_vectorised_1e5_springs_match_single_spring_calls(law):
     d = dissipated_energy_density(law, trial)
     assert d.shape == (n,) and np.all(d >= 0.0)
     assert np.all(d <= law.normal.fracture_energy + law.shear.fracture_energy)
+
+
+@pytest.mark.parametrize("reach", [0.7, 1.5, 4.0])
+def test_failure_in_one_jump_books_the_work_to_the_failure_point(law, reach):
+    # One evaluation from an intact spring to mixed-mode openings ``reach`` times the final
+    # openings (an implicit step that removes the spring). The energy booked is the work
+    # along that straight path up to failure: the same as when the path is walked in many
+    # small steps, and never the Σ G(κ) of the end point (up to G_Ic + G_IIc).
+    lan, las = law.normal, law.shear
+    dn_end, ds_end = reach * lan.final_opening, 0.8 * reach * las.final_opening
+    _, jump = evaluate_cohesive(law, [dn_end], [ds_end], CohesiveState.intact(1))
+    assert jump.failed[0]
+    fine = CohesiveState.intact(1)
+    for s in np.linspace(0.0, 1.0, 4001)[1:]:
+        _, fine = evaluate_cohesive(law, [s * dn_end], [s * ds_end], fine)
+        if fine.failed[0]:
+            break
+    booked, walked = jump.failure_energy[0], fine.failure_energy[0]
+    assert booked == pytest.approx(walked, rel=1e-4)
+    g1, g2 = law.mode_energies(np.array([dn_end]), np.array([ds_end]))
+    assert booked < 0.999 * float(g1[0] + g2[0])
+    assert booked <= max(lan.fracture_energy, las.fracture_energy) * np.sqrt(2.0) * (1 + 1e-12)
