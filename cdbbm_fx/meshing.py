@@ -11,6 +11,7 @@ facet neighbours, which the spring terms need under MPI.
 
 from __future__ import annotations
 
+import itertools
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -205,12 +206,20 @@ def _specimen_mesh(scene: Scene, comm: Any) -> MeshData:
     if m.type not in ("rect", "triangle"):
         raise SceneError(f"mesh.type = {m.type!r}: fracture specimens support rect or triangle")
     cell_type = dmesh.CellType.triangle if m.type == "triangle" else dmesh.CellType.quadrilateral
+    lines = specimen_x_lines(scene)
+    if lines is not None:
+        nx = lines.size - 1
     msh = dmesh.create_rectangle(
         comm, [np.array([0.0, -h]), np.array([length, h])], [nx, ny], cell_type=cell_type,
         ghost_mode=dmesh.GhostMode.shared_facet,
     )
+    hx = length / nx
+    if lines is not None:  # the uniform columns moved onto the band's lines (node by node)
+        x = msh.geometry.x
+        x[:, 0] = np.interp(x[:, 0], np.linspace(0.0, length, nx + 1), lines)
+        hx = float(np.min(np.diff(lines)))
     if m.distortion > 0.0:
-        _distort(msh.geometry.x, m.distortion, m.seed, length / nx, 2.0 * h / ny,
+        _distort(msh.geometry.x, m.distortion, m.seed, hx, 2.0 * h / ny,
                  x_fixed=(0.0, length), y_fixed=(-h, 0.0, h))
     fdim = msh.topology.dim - 1
     msh.topology.create_connectivity(fdim, msh.topology.dim)
@@ -221,6 +230,26 @@ def _specimen_mesh(scene: Scene, comm: Any) -> MeshData:
     order = np.argsort(plane)
     facet_tags = dmesh.meshtags(msh, fdim, plane[order].astype(np.int32), values[order])
     return MeshData(msh, None, facet_tags, -1, -1, FRACTURE_FACETS, PRECRACK, -1)
+
+
+def specimen_x_lines(scene: Scene) -> npt.NDArray[np.float64] | None:
+    """Column lines x [mm] of a specimen with a crack-path band, or None without one.
+
+    ``mesh.dx`` on [0, a0] and [fine_to, 2L], ``mesh.fine_dx`` on [a0, fine_to] (each
+    segment of length ℓ gets round(ℓ/spacing) equal columns, at least one); the mid-span L
+    is a line too. Shared by the CDBBM and the FE reference, so both refine alike.
+    """
+    g, m = scene.geometry, scene.mesh
+    if m.fine_dx <= 0.0:
+        return None
+    length, end = g.length, scene.band_end()
+    breaks = sorted({0.0, g.a0, end, 0.5 * length, length})
+    parts = [np.zeros(1)]
+    for lo, hi in itertools.pairwise(breaks):
+        spacing = m.fine_dx if g.a0 <= lo and hi <= end else m.dx
+        n = max(1, round((hi - lo) / spacing))
+        parts.append(np.linspace(lo, hi, n + 1)[1:])
+    return np.concatenate(parts)
 
 
 def _distort(

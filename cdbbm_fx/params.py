@@ -301,6 +301,14 @@ class MeshParams(SectionBase):
         0.125, "mm", "sub-block height", low=0, low_open=True, typical=(1e-3, 1e4)
     )
     file: str = param("", "-", "path of a gmsh .msh file (mesh.type = file)")
+    fine_dx: float = param(
+        0.0, "mm", "fracture specimens: sub-block width on the crack path from a0 to "
+        "mesh.fine_to (a band of narrower columns; 0: none)", low=0.0, typical=(1e-3, 1e4),
+    )
+    fine_to: float = param(
+        0.0, "mm", "fracture specimens: where the mesh.fine_dx band ends (0: the mid-span L)",
+        low=0.0,
+    )
     distortion: float = param(
         0.0, "-", "random perturbation of interior nodes, as a fraction of the cell size",
         low=0.0, high=0.4,

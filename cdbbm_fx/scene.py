@@ -323,6 +323,8 @@ class Scene:
                     f"geometry.a0 = {g.a0:g} must be shorter than geometry.length = "
                     f"{g.length:g} [mm]: allowed 0 ≤ a0 < {g.length:g}"
                 )
+        if m.fine_dx > 0.0 or m.fine_to > 0.0:
+            self._check_band()
         if m.type != "file":
             if m.dx > span:
                 raise SceneError(f"mesh.dx = {m.dx:g} is larger than the specimen length "
@@ -348,6 +350,27 @@ class Scene:
         if self.effects.inertia and s.dt > s.t_end:
             raise SceneError(f"solver.dt = {s.dt:g} is larger than solver.t_end = {s.t_end:g}"
                              f" [ms]: allowed 0 < dt ≤ {s.t_end:g}")
+
+    def _check_band(self) -> None:
+        """``mesh.fine_dx`` / ``mesh.fine_to``: a band on a specimen's crack path."""
+        g, m = self.geometry, self.mesh
+        if self.case not in ("dcb", "enf", "mmb") or m.type == "file":
+            raise SceneError(
+                "mesh.fine_dx / mesh.fine_to: a crack-path band exists only on the built-in "
+                "DCB, ENF and MMB meshes"
+            )
+        if not 0.0 < m.fine_dx <= m.dx:
+            why = " (mesh.fine_to is set: the band needs a width)" if m.fine_dx == 0 else ""
+            raise SceneError(f"mesh.fine_dx = {m.fine_dx:g} is out of range: allowed 0 < "
+                             f"fine_dx ≤ mesh.dx = {m.dx:g} [mm]{why}")
+        end = self.band_end()
+        if not g.a0 < end <= g.length:
+            raise SceneError(f"mesh.fine_to = {m.fine_to:g} must satisfy a0 = {g.a0:g} < "
+                             f"fine_to ≤ geometry.length = {g.length:g} [mm]")
+
+    def band_end(self) -> float:
+        """Where the crack-path band ends [mm] (``mesh.fine_to``, 0 meaning the mid-span)."""
+        return self.mesh.fine_to if self.mesh.fine_to > 0.0 else 0.5 * self.geometry.length
 
     def _check_file_regions(self) -> None:
         """User mesh: the tags named by ``regions.*`` exist, and D is not empty."""

@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from cdbbm_fx.laws import MixedModeCriterion, MixedModeLaw
+from cdbbm_fx.meshing import specimen_x_lines
 from cdbbm_fx.scene import Scene, SceneError
 
 __all__ = [
@@ -271,8 +272,8 @@ def create_fem_config(scene: Scene) -> FEMConfig:
             f"mesh.dx = {m.dx:g} is larger than the pre-crack a0 = {a0:g} or the ligament "
             f"2L - a0 = {two_l - a0:g} [mm]"
         )
-    breaks = sorted({0.0, a0, half, two_l})
-    x_lines = mesh_lines(breaks, m.dx)
+    band = specimen_x_lines(scene)  # mesh.fine_dx: the CDBBM's crack-path band
+    x_lines = band if band is not None else mesh_lines(sorted({0.0, a0, half, two_l}), m.dx)
     y_lines = mesh_lines([0.0, h], m.dy)
     dy = float(y_lines[1] - y_lines[0])
     law, kn = _law(scene, dy)

@@ -42,6 +42,11 @@ BAD = [
     ("dcb", "mesh.dy", "0.4", "mesh.dy = 0.4: the specimen height 2h = 2 mm must hold an even"),
     ("dcb", "mesh.distortion", "0.5", "mesh.distortion = 0.5 is out of range: allowed 0 ≤ "
      "distortion ≤ 0.4"),
+    ("dcb", "mesh.fine_dx", "0.5", "mesh.fine_dx = 0.5 is out of range: allowed 0 < fine_dx ≤ "
+     "mesh.dx = 0.25 [mm]"),
+    ("mmb", "mesh.fine_to", "5", "mesh.fine_dx = 0 is out of range: allowed 0 < fine_dx ≤ "
+     "mesh.dx = 0.25 [mm] (mesh.fine_to is set: the band needs a width)"),
+    ("cantilever", "mesh.fine_dx", "0.1", "a crack-path band exists only on the built-in DCB"),
     ("dcb", "mesh.type", '"skew"', "mesh.type = 'skew' is not available for the dcb specimen"),
     ("dcb", "loading.steps", "0", "loading.steps = 0 is out of range: allowed 1 ≤ steps"),
     ("dcb", "loading.steps", "2.5", "loading.steps = 2.5 must be a whole number, allowed 1 ≤"),
