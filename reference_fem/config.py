@@ -190,7 +190,7 @@ def _law(scene: Scene, dy: float) -> tuple[MixedModeLaw, float]:
         law = MixedModeLaw.from_parameters(
             sigma_c=c.sigma_c, tau_c=c.tau_c, G_Ic=c.G_Ic, G_IIc=c.G_IIc,
             normal_stiffness=kn, shear_stiffness=ks, criterion=criterion,
-            compression_after_failure=True,
+            compression_after_failure=True, coupled=c.mixed_mode == "coupled",
         )
     except ValueError as err:
         raise SceneError(

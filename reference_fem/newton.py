@@ -133,11 +133,16 @@ def latch_failures(state: CohesiveState, trial: CohesiveState,
     """
     nf = np.asarray(newly_failed, dtype=np.bool_)
     assert state.failure_energy is not None and trial.failure_energy is not None
+
+    def pick(name: str) -> np.ndarray:
+        return np.where(nf, getattr(trial, name), getattr(state, name))
+
+    # the other springs keep the step's start (openings: the start of their opening path)
     return CohesiveState(
-        kappa_normal=np.where(nf, trial.kappa_normal, state.kappa_normal),
-        kappa_shear=np.where(nf, trial.kappa_shear, state.kappa_shear),
-        failed=state.failed | nf,
-        failure_energy=np.where(nf, trial.failure_energy, state.failure_energy),
+        kappa_normal=pick("kappa_normal"), kappa_shear=pick("kappa_shear"),
+        failed=state.failed | nf, failure_energy=pick("failure_energy"),
+        normal_opening=pick("normal_opening"), shear_opening=pick("shear_opening"),
+        damage=pick("damage"), dissipated=pick("dissipated"),
     )
 
 

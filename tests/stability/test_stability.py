@@ -354,9 +354,10 @@ def _check(c: Case, scene, summary, history, recorder, figures):
         t_end = scene.loading.max_delta / scene.loading.rate
         assert cols["time"][-1] == pytest.approx(t_end, rel=1e-12)
     # penetration below its tolerance, where the run reports it (contact)
-    if "max_penetration" in summary:
-        figures["max_penetration"] = summary["max_penetration"]
-        assert summary["max_penetration"] <= summary["penetration_tolerance"]
+    contact = summary.get("contact") or summary  # the CDBBM nests it, the FE does not
+    if "max_penetration" in contact:
+        figures["max_penetration"] = contact["max_penetration"]
+        assert contact["max_penetration"] <= contact["penetration_tolerance"]
     # energy
     if scene.case == "cantilever":
         damped = cols["external_work"] - cols["elastic_energy"] - cols["kinetic_energy"]
