@@ -142,7 +142,6 @@ def latch_failures(state: CohesiveState, trial: CohesiveState,
         kappa_normal=pick("kappa_normal"), kappa_shear=pick("kappa_shear"),
         failed=state.failed | nf, failure_energy=pick("failure_energy"),
         normal_opening=pick("normal_opening"), shear_opening=pick("shear_opening"),
-        damage=pick("damage"), dissipated=pick("dissipated"),
     )
 
 

@@ -68,7 +68,6 @@ def create_cohesive_law(ctx: SubBlockContext) -> MixedModeLaw:
         if c.criterion == "quadratic"
         else MixedModeCriterion.LINEAR,
         compression_after_failure=False,
-        coupled=c.mixed_mode == "coupled",
     )
 
 
@@ -327,8 +326,6 @@ class CohesiveTerm(SpringTermBase):
             "failure_energy": np.asarray(st.failure_energy).copy(),
             "normal_opening": np.asarray(st.normal_opening).copy(),
             "shear_opening": np.asarray(st.shear_opening).copy(),
-            "coupled_damage": np.asarray(st.damage).copy(),
-            "coupled_dissipated": np.asarray(st.dissipated).copy(),
             "damage": self.damage.copy(),
             "k_normal": np.asarray(self._committed_springs.k_normal).copy(),
             "k_shear": np.asarray(self._committed_springs.k_shear).copy(),
@@ -347,7 +344,6 @@ class CohesiveTerm(SpringTermBase):
         self.state = CohesiveState(
             state["kappa_normal"], state["kappa_shear"], state["failed"],
             state["failure_energy"], state["normal_opening"], state["shear_opening"],
-            state["coupled_damage"], state["coupled_dissipated"],
         )
         self.trial = self.state.copy()
         self.damage = np.array(state["damage"], dtype=np.float64)
