@@ -170,3 +170,25 @@ def test_enf_with_friction_completes_and_reports_frozen_contacts():
     assert contact["max_penetration"] <= contact["penetration_tolerance"]
     # friction on the pressed faces raises the load above the frictionless run
     assert s["peak_load"] > _run("enf", COARSE)[1].summary["peak_load"]
+
+
+@pytest.mark.mpi
+def test_crack_path_band_mesh_on_every_rank():
+    """mesh.fine_dx: the columns of the band, whatever the partition (node-wise mapping)."""
+    from mpi4py import MPI
+
+    from cdbbm_fx.meshing import specimen_x_lines
+
+    comm = MPI.COMM_WORLD
+    scene = create_scene("enf", overrides={"mesh.dx": 0.6, "mesh.dy": 0.25,
+                                           "mesh.fine_dx": 0.15, "mesh.fine_to": 12.0})
+    model = CDBBMModel(scene, comm)
+    lines = specimen_x_lines(scene)
+    msh = model.mesh_data.msh
+    cells = msh.topology.index_map(2).size_local
+    assert comm.allreduce(cells) == (lines.size - 1) * 8
+    x = msh.geometry.x[:, 0]
+    assert np.max(np.min(np.abs(x[:, None] - lines[None, :]), axis=1)) < 1e-12
+    # the cohesive springs are as many as the band and the coarse columns beyond a0
+    springs = comm.allreduce(model.specimen.cohesive.springs.size)
+    assert springs == int(np.count_nonzero(0.5 * (lines[1:] + lines[:-1]) > 9.0))
