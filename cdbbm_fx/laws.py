@@ -117,6 +117,7 @@ __all__ = [
     "MixedModeCriterion",
     "MixedModeLaw",
     "dissipated_energy_density",
+    "book_failures",
     "evaluate_cohesive",
 ]
 
@@ -633,6 +634,8 @@ def evaluate_cohesive(
     normal_opening: npt.ArrayLike,
     shear_opening: npt.ArrayLike,
     state: CohesiveState,
+    *,
+    book_failures: bool = True,
 ) -> tuple[CohesiveResponse, CohesiveState]:
     r"""Tractions, stiffnesses and failure of an array of springs for given openings.
 
@@ -646,6 +649,9 @@ def evaluate_cohesive(
             tension.
         shear_opening: Shear openings :math:`\delta_s` (mm), shape ``(n,)``.
         state: History before these openings.
+        book_failures: Compute the failure energy of the springs that fail here (the work
+            up to their failure point, :func:`book_failures`). An iteration that accepts
+            only its last trial can leave it out and book the accepted trial once.
 
     Returns:
         ``(response, trial_state)``.
@@ -709,7 +715,7 @@ def evaluate_cohesive(
     # the opening path where they fail (see _work_to_failure).
     old_fe = state.failure_energy if state.failure_energy is not None else np.zeros(n)
     failure_energy = old_fe.copy()
-    if np.any(newly_failed):
+    if book_failures and np.any(newly_failed):
         failure_energy[newly_failed] = _work_to_failure(law, state, dn, ds, newly_failed)
 
     response = CohesiveResponse(
@@ -734,6 +740,21 @@ def evaluate_cohesive(
     return response, trial
 
 
+def book_failures(law: MixedModeLaw, state: CohesiveState, trial: CohesiveState) -> CohesiveState:
+    """``trial`` with the failure energy of every spring that failed since ``state``.
+
+    For trials made with ``evaluate_cohesive(..., book_failures=False)``: the opening path
+    runs from ``state``'s openings to ``trial``'s.
+    """
+    rows = trial.failed & ~state.failed
+    out = trial.copy()
+    if np.any(rows):
+        assert out.failure_energy is not None
+        out.failure_energy[rows] = _work_to_failure(
+            law, state, trial.normal_opening, trial.shear_opening, rows)
+    return out
+
+
 def _work_to_failure(
     law: MixedModeLaw,
     state: CohesiveState,
@@ -751,7 +772,7 @@ def _work_to_failure(
     interval is at an end), so the failure measure
     :math:`f(s) = \max\big(\sum (G/G_c)^p, \kappa_n/\delta_{fn}, \kappa_s/\delta_{fs}\big)`
     grows with :math:`s`; the spring fails at :math:`s^*` with :math:`f(s^*) = 1` (found by
-    bisection). The work done on it is the intact dissipation plus the elastic energy it
+    the Illinois method). The work done on it is the intact dissipation plus the elastic energy it
     stores there, :math:`\sum_{modes} [G(\kappa^*) - \frac12 k_{sec}(\kappa^*)
     (\kappa^{*2} - \delta^{*2})]`.
 
@@ -776,14 +797,29 @@ def _work_to_failure(
         crit = (g1 / lan.fracture_energy) ** p + (g2 / las.fracture_energy) ** p
         return np.maximum(crit, np.maximum(kn / lan.final_opening, ks / las.final_opening))
 
+    # Illinois (modified regula falsi) on f(s) - 1: monotone, bracketed, a few iterations
+    # (a plain bisection to round-off took 60 and was 2 s of the default DCB run)
     lo, hi = np.zeros(dn0.size), np.ones(dn0.size)
-    lo[measure(lo) >= 1.0] = 0.0  # already at failure at the start: s* = 0
-    hi[measure(lo) >= 1.0] = 0.0
-    for _ in range(60):  # interval 2^-60: below round-off of the openings
-        mid = 0.5 * (lo + hi)
-        past = measure(mid) >= 1.0
-        hi = np.where(past, mid, hi)
-        lo = np.where(past, lo, mid)
+    f_lo, f_hi = measure(lo) - 1.0, measure(hi) - 1.0
+    hi = np.where(f_lo >= 0.0, 0.0, hi)  # already at failure at the start: s* = 0
+    f_hi = np.where(f_lo >= 0.0, 0.0, f_hi)
+    side = np.zeros(dn0.size)
+    for _ in range(100):
+        open_ = (hi - lo > 1e-12) & (f_hi > 1e-13)
+        if not np.any(open_):
+            break
+        denom = np.where(open_, f_hi - f_lo, 1.0)
+        s_new = np.where(open_, hi - f_hi * (hi - lo) / denom, hi)
+        s_new = np.clip(s_new, lo, hi)
+        f_new = measure(s_new) - 1.0
+        past = open_ & (f_new >= 0.0)
+        short = open_ & ~past
+        # halve the kept end's value when the same end is kept twice (Illinois)
+        f_lo = np.where(past & (side > 0), 0.5 * f_lo, f_lo)
+        f_hi = np.where(short & (side < 0), 0.5 * f_hi, f_hi)
+        hi, f_hi = np.where(past, s_new, hi), np.where(past, f_new, f_hi)
+        lo, f_lo = np.where(short, s_new, lo), np.where(short, f_new, f_lo)
+        side = np.where(past, 1.0, np.where(short, -1.0, side))
     kn, ks, on, os_ = path(hi)
     work = lan.dissipated(kn) + 0.5 * lan.secant(kn) * np.maximum(on, 0.0) ** 2
     work += las.dissipated(ks) + 0.5 * las.secant(ks) * os_**2

@@ -35,6 +35,7 @@ from ..laws import (
     CohesiveState,
     MixedModeCriterion,
     MixedModeLaw,
+    book_failures,
     dissipated_energy_density,
     evaluate_cohesive,
 )
@@ -164,7 +165,8 @@ class CohesiveTerm(SpringTermBase):
         """
         normal, shear = self.openings(unknowns)
         base = self.trial if monotone else self.state
-        response, trial = evaluate_cohesive(self.law, normal, shear, base)
+        # failure energies are booked once, for the accepted trial (commit)
+        response, trial = evaluate_cohesive(self.law, normal, shear, base, book_failures=False)
         trial.failed |= self.state.failed
         kn = np.where(trial.failed, 0.0, self.areas * response.normal_secant)
         ks = np.where(trial.failed, 0.0, self.areas * response.shear_secant)
@@ -193,7 +195,8 @@ class CohesiveTerm(SpringTermBase):
         force at the initial stiffness already inside the base matrix.
         """
         normal, shear = self.openings(unknowns)
-        response, trial = evaluate_cohesive(self.law, normal, shear, self.state)
+        response, trial = evaluate_cohesive(self.law, normal, shear, self.state,
+                                            book_failures=False)
         trial.failed |= self.state.failed
         failed = trial.failed
         tn = np.where(failed, 0.0, response.normal_traction)
@@ -282,8 +285,12 @@ class CohesiveTerm(SpringTermBase):
         return float(np.sum(self.areas[alive] * density[alive]))
 
     def commit(self) -> None:
-        """Accept the trial history (and the stiffness) of the converged step."""
-        self.state = self.trial.copy()
+        """Accept the trial history (and the stiffness) of the converged step.
+
+        The springs that failed in the step are booked here the work up to their failure
+        point on the opening path from the committed state (:func:`book_failures`).
+        """
+        self.state = book_failures(self.law, self.state, self.trial)
         self._committed_springs = self.springs
         self._reset_flips()
 
