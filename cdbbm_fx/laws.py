@@ -116,8 +116,8 @@ __all__ = [
     "EnergyMeasure",
     "MixedModeCriterion",
     "MixedModeLaw",
-    "dissipated_energy_density",
     "book_failures",
+    "dissipated_energy_density",
     "evaluate_cohesive",
 ]
 
