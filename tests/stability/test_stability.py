@@ -199,8 +199,13 @@ CASES: list[Case] = [
           "material.density": 1.6e-3}),
     Case("ENF snap-back (dynamic CDBBM), 300 steps", "cdbbm", "enf",
          {"mesh.dx": 0.6, "mesh.dy": 0.2, "effects.inertia": True, "solver.max_cuts": 12},
-         slow=True, note="the default 8 halvings of 4 ms do not resolve the jump: stops at "
-         "step 170 with 'no converged state after 8 halvings'"),
+         slow=True, note="12 halvings of 4 ms; with the default 8 see the next row"),
+    Case("ENF snap-back (dynamic CDBBM), 300 steps, default 8 halvings", "cdbbm", "enf",
+         {"mesh.dx": 0.6, "mesh.dy": 0.2, "effects.inertia": True}, slow=True,
+         known="check 'energy balance' failed",
+         note="past the crack jump (step 170, reached by accepting Newton stalls below "
+              "1e-8 |b|; without that it stopped there with 'no converged state') step 215 "
+              "creates 39.6 N·mm (W = 44.3 N·mm) and the guard stops it"),
     Case("ENF quasi-static", "cdbbm", "enf", {"mesh.dx": 0.6, "mesh.dy": 0.2}),
     Case("ENF with friction 30°", "cdbbm", "enf",
          {"mesh.dx": 0.6, "mesh.dy": 0.25, "loading.steps": 60,
