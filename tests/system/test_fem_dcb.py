@@ -242,8 +242,7 @@ def test_default_pre_peak_slope_within_2_percent(default_run):
     pytest.param("enf", marks=pytest.mark.xfail(
         reason="measured 109.928, 110.019, 110.144 N (moves 0.091 then 0.125 N): with "
         "Eq. 32 the interface stiffens at each level (K0 = E/dy, +0.1 % per level); at "
-        "fixed K the moves shrink (enf_fixed_k), docs/reference_fem.md table 4.4",
-        strict=False)),
+        "fixed K the moves shrink (enf_fixed_k), docs/reference_fem.md table 4.4")),
     # the same with the interface stiffness of the default mesh at every level, so that
     # only the discretization changes (measured 109.928, 110.167, 110.191 N)
     pytest.param("enf_fixed_k", id="enf_fixed_k"),
