@@ -147,7 +147,8 @@ class QuasiStaticCrackStepper:
         solver: ReusedFactorSolver | SpringLowRankSolver
         # the Woodbury path knows only the cohesive springs' changes: any other term that
         # changes the operator during a step (contact) needs the generic GMRES path
-        if self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact:
+        if (self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact
+                and not self.cohesive.law.coupled):  # Woodbury knows diagonal changes only
             directions = compute_spring_directions(
                 coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
             solver = SpringLowRankSolver(sys_.ctx.comm, directions, prefix=self.prefix,

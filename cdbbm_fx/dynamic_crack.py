@@ -189,7 +189,8 @@ class DynamicCrackStepper:
         A = K.duplicate(copy=True)
         self._levels: OrderedDict[float, Solver] = OrderedDict()
         self._directions = None
-        if self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact:
+        if (self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact
+                and not self.cohesive.law.coupled):  # Woodbury knows diagonal changes only
             self._directions = compute_spring_directions(
                 coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
         self._ops = (K, M, base, A, reference)

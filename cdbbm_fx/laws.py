@@ -318,6 +318,10 @@ class MixedModeLaw:
         compression_after_failure: Whether a failed spring still carries compressive normal
             traction :math:`K_{comp}\,\delta_n` (True: FE reference; False: the CDBBM,
             which hands compression to its contact module).
+        coupled: False (the paper): independent laws per mode, removal when the criterion
+            is met. True: one damage variable for both modes whose tractions reach zero at
+            the mixed-mode final opening of the same criterion
+            (:mod:`cdbbm_fx.laws_coupled`).
 
     Raises:
         TypeError: If a field has the wrong type.
@@ -330,6 +334,7 @@ class MixedModeLaw:
     energy_measure: EnergyMeasure = EnergyMeasure.WORK
     compression_stiffness: float | None = None
     compression_after_failure: bool = True
+    coupled: bool = False
 
     def __post_init__(self) -> None:
         for name in ("normal", "shear"):
@@ -360,6 +365,9 @@ class MixedModeLaw:
                 f"got {self.compression_after_failure!r}"
             )
         object.__setattr__(self, "compression_after_failure", bool(self.compression_after_failure))
+        if not isinstance(self.coupled, (bool, np.bool_)):
+            raise TypeError(f"MixedModeLaw.coupled must be a bool, got {self.coupled!r}")
+        object.__setattr__(self, "coupled", bool(self.coupled))
 
     @property
     def effective_compression_stiffness(self) -> float:
@@ -419,6 +427,7 @@ class MixedModeLaw:
         energy_measure: EnergyMeasure = EnergyMeasure.WORK,
         compression_stiffness: float | None = None,
         compression_after_failure: bool = True,
+        coupled: bool = False,
     ) -> Self:
         r"""Build the law from material and cohesive parameters (Eqs. 31–32).
 
@@ -444,6 +453,7 @@ class MixedModeLaw:
             energy_measure: See :class:`MixedModeLaw`.
             compression_stiffness: See :class:`MixedModeLaw` (N/mm³).
             compression_after_failure: See :class:`MixedModeLaw`.
+            coupled: See :class:`MixedModeLaw`.
 
         Returns:
             The law.
@@ -500,6 +510,7 @@ class MixedModeLaw:
             energy_measure=energy_measure,
             compression_stiffness=compression_stiffness,
             compression_after_failure=compression_after_failure,
+            coupled=coupled,
         )
 
 
@@ -518,6 +529,10 @@ class CohesiveState:
             the start of the opening path of the next evaluation. ``None`` means zeros.
         shear_opening: Shear opening δ_s (mm) this state was evaluated at (signed).
             ``None`` means zeros.
+        damage: Damage history d in [0, 1] of the coupled law (``MixedModeLaw.coupled``);
+            unused otherwise. ``None`` means zeros.
+        dissipated: Energy per area dissipated so far (N/mm) under the coupled law; unused
+            otherwise. ``None`` means zeros.
 
     Raises:
         ValueError: If the arrays are not 1-D of one length, or a history is negative or
@@ -530,13 +545,16 @@ class CohesiveState:
     failure_energy: FloatArray | None = None
     normal_opening: FloatArray | None = None
     shear_opening: FloatArray | None = None
+    damage: FloatArray | None = None
+    dissipated: FloatArray | None = None
 
     def __post_init__(self) -> None:
         self.kappa_normal = np.array(self.kappa_normal, dtype=np.float64)
         self.kappa_shear = np.array(self.kappa_shear, dtype=np.float64)
         self.failed = np.array(self.failed, dtype=np.bool_)
         n = self.kappa_normal.shape
-        for name in ("failure_energy", "normal_opening", "shear_opening"):
+        for name in ("failure_energy", "normal_opening", "shear_opening", "damage",
+                     "dissipated"):
             value = getattr(self, name)
             setattr(self, name, np.zeros(n, dtype=np.float64) if value is None
                     else np.array(value, dtype=np.float64))
@@ -544,14 +562,14 @@ class CohesiveState:
                 and np.all(np.isfinite(self.shear_opening))):
             raise ValueError("CohesiveState openings must be finite")
         for name in ("kappa_normal", "kappa_shear", "failed", "failure_energy",
-                     "normal_opening", "shear_opening"):
+                     "normal_opening", "shear_opening", "damage", "dissipated"):
             a = getattr(self, name)
             if a.ndim != 1 or a.shape != n:
                 raise ValueError(
                     f"CohesiveState.{name} must have shape {n} like kappa_normal (1-D), "
                     f"got {a.shape}"
                 )
-        for name in ("kappa_normal", "kappa_shear", "failure_energy"):
+        for name in ("kappa_normal", "kappa_shear", "failure_energy", "damage", "dissipated"):
             a = getattr(self, name)
             if not np.all(np.isfinite(a)) or np.any(a < 0.0):
                 raise ValueError(f"CohesiveState.{name} must be finite and non-negative")
@@ -582,6 +600,8 @@ class CohesiveState:
             failure_energy=None if self.failure_energy is None else self.failure_energy.copy(),
             normal_opening=None if self.normal_opening is None else self.normal_opening.copy(),
             shear_opening=None if self.shear_opening is None else self.shear_opening.copy(),
+            damage=None if self.damage is None else self.damage.copy(),
+            dissipated=None if self.dissipated is None else self.dissipated.copy(),
         )
 
 
@@ -618,6 +638,10 @@ class CohesiveResponse(NamedTuple):
     """:math:`d_n = 1 - k_{sec,n}/K_{n0}`; 1 for failed springs."""
     shear_damage: FloatArray
     """:math:`d_s = 1 - k_{sec,s}/K_{s0}`; 1 for failed springs."""
+    normal_shear_tangent: FloatArray | None = None
+    """:math:`\\partial t_n/\\partial\\delta_s` (N/mm³); zero but for the coupled law."""
+    shear_normal_tangent: FloatArray | None = None
+    """:math:`\\partial t_s/\\partial\\delta_n` (N/mm³); zero but for the coupled law."""
 
 
 def _as_openings(name: str, value: npt.ArrayLike, n: int) -> FloatArray:
@@ -662,6 +686,10 @@ def evaluate_cohesive(
     n = state.size
     dn = _as_openings("normal_opening", normal_opening, n)
     ds = _as_openings("shear_opening", shear_opening, n)
+    if law.coupled:
+        from .laws_coupled import evaluate_coupled
+
+        return evaluate_coupled(law, dn, ds, state)
     lan, las = law.normal, law.shear
     failed_old = state.failed
     kn_old, ks_old = state.kappa_normal, state.kappa_shear
@@ -732,6 +760,8 @@ def evaluate_cohesive(
         newly_failed=newly_failed,
         normal_damage=dmg_n,
         shear_damage=dmg_s,
+        normal_shear_tangent=np.zeros(n),
+        shear_normal_tangent=np.zeros(n),
     )
     trial = CohesiveState(
         kappa_normal=kn, kappa_shear=ks, failed=failed, failure_energy=failure_energy,
@@ -748,6 +778,8 @@ def book_failures(law: MixedModeLaw, state: CohesiveState, trial: CohesiveState)
     """
     rows = trial.failed & ~state.failed
     out = trial.copy()
+    if law.coupled:  # the coupled law books its path dissipation as it goes
+        return out
     if np.any(rows):
         assert out.failure_energy is not None
         out.failure_energy[rows] = _work_to_failure(
@@ -843,6 +875,9 @@ def dissipated_energy_density(law: MixedModeLaw, state: CohesiveState) -> FloatA
     Returns:
         Energy per area (N/mm), shape ``(n,)``.
     """
-    intact = law.normal.dissipated(state.kappa_normal) + law.shear.dissipated(state.kappa_shear)
     fe = state.failure_energy if state.failure_energy is not None else np.zeros(state.size)
+    if law.coupled:
+        assert state.dissipated is not None
+        return np.asarray(np.where(state.failed, fe, state.dissipated), dtype=np.float64)
+    intact = law.normal.dissipated(state.kappa_normal) + law.shear.dissipated(state.kappa_shear)
     return np.asarray(np.where(state.failed, fe, intact), dtype=np.float64)

@@ -383,6 +383,12 @@ class Cohesive(SectionBase):
         "quadratic", "-", "mixed-mode failure criterion (power 2 or 1)",
         choices=("quadratic", "linear"),
     )
+    mixed_mode: str = param(
+        "criterion", "-", "criterion: the paper's independent laws per mode, a spring removed "
+        "when the criterion is met; coupled: one damage variable whose tractions reach zero "
+        "at the criterion's mixed-mode final opening (cdbbm_fx.laws_coupled)",
+        choices=("criterion", "coupled"),
+    )
     layout: str = param(
         "midpoint", "-", "cohesive springs per interface: midpoint (one, tributary length = "
         "edge) or vertex (the paper's Fig. 3: one at each end, half the edge each)",

@@ -49,6 +49,9 @@ class SpringSet(NamedTuple):
         points_j: Material points ``(n, 2)`` [mm] on sub-block j when they differ from
             ``points`` (contact springs join a vertex of i to a point of an edge of j), or
             None.
+        k_normal_shear: Normal force per shear opening [N/mm] (a coupled tangent, not
+            symmetric), or None (zero).
+        k_shear_normal: Shear force per normal opening [N/mm], or None (zero).
     """
 
     cells: npt.NDArray[np.int32]
@@ -57,6 +60,8 @@ class SpringSet(NamedTuple):
     k_normal: npt.NDArray[np.float64]
     k_shear: npt.NDArray[np.float64]
     points_j: npt.NDArray[np.float64] | None = None
+    k_normal_shear: npt.NDArray[np.float64] | None = None
+    k_shear_normal: npt.NDArray[np.float64] | None = None
 
     @property
     def size(self) -> int:
@@ -78,6 +83,11 @@ def _operators(
     t = np.column_stack([-n[:, 1], n[:, 0]])
     D = (springs.k_normal[:, None, None] * np.einsum("ni,nj->nij", n, n)
          + springs.k_shear[:, None, None] * np.einsum("ni,nj->nij", t, t))
+    # off-diagonal tangent terms (row: force direction, column: opening direction)
+    if springs.k_normal_shear is not None:
+        D = D + springs.k_normal_shear[:, None, None] * np.einsum("ni,nj->nij", n, t)
+    if springs.k_shear_normal is not None:
+        D = D + springs.k_shear_normal[:, None, None] * np.einsum("ni,nj->nij", t, n)
     return Ti, Tj, D
 
 

@@ -207,6 +207,12 @@ def _check_supported(scene: Scene) -> None:
             "supported by the FE reference"
         )
     m, e = scene.mesh, scene.effects
+    if scene.cohesive.mixed_mode != "criterion":
+        raise SceneError(
+            f"cohesive.mixed_mode = {scene.cohesive.mixed_mode!r} is not supported by --method "
+            "fem: the FE path follower needs the full tangent of the coupled law, which the "
+            "interface pairs (normal and shear apart) do not hold; use 'criterion'"
+        )
     if m.type not in ("rect", "triangle"):
         raise SceneError(
             f"mesh.type = {m.type!r} is not supported by --method fem: use 'rect' or "

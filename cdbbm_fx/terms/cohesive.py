@@ -69,6 +69,7 @@ def create_cohesive_law(ctx: SubBlockContext) -> MixedModeLaw:
         if c.criterion == "quadratic"
         else MixedModeCriterion.LINEAR,
         compression_after_failure=False,
+        coupled=c.mixed_mode == "coupled",
     )
 
 
@@ -177,7 +178,8 @@ class CohesiveTerm(SpringTermBase):
                 np.abs(kn - self.springs.k_normal) / self.initial.k_normal,
                 np.abs(ks - self.springs.k_shear) / self.initial.k_shear,
             )
-        self.springs = self.springs._replace(k_normal=kn, k_shear=ks)
+        self.springs = self.springs._replace(k_normal=kn, k_shear=ks, k_normal_shear=None,
+                                             k_shear_normal=None)
         self._entries = None
         self.trial = trial
         self.damage = np.where(trial.failed, 1.0, response.damage)
@@ -226,7 +228,13 @@ class CohesiveTerm(SpringTermBase):
             ks_t = np.where(flipper, cs, ks_t)
         kn = np.where(failed, 0.0, self.areas * kn_t)
         ks = np.where(failed, 0.0, self.areas * ks_t)
-        self.springs = self.springs._replace(k_normal=kn, k_shear=ks)
+        cross: dict[str, Any] = {"k_normal_shear": None, "k_shear_normal": None}
+        ns, sn = response.normal_shear_tangent, response.shear_normal_tangent
+        if self.law.coupled and ns is not None and sn is not None:  # off-diagonal tangent
+            keep = ~failed & ~flipper
+            cross = {"k_normal_shear": np.where(keep, self.areas * ns, 0.0),
+                     "k_shear_normal": np.where(keep, self.areas * sn, 0.0)}
+        self.springs = self.springs._replace(k_normal=kn, k_shear=ks, **cross)
         self._entries = None
 
     def register_iterate(self) -> None:
@@ -333,6 +341,8 @@ class CohesiveTerm(SpringTermBase):
             "failure_energy": np.asarray(st.failure_energy).copy(),
             "normal_opening": np.asarray(st.normal_opening).copy(),
             "shear_opening": np.asarray(st.shear_opening).copy(),
+            "coupled_damage": np.asarray(st.damage).copy(),
+            "coupled_dissipated": np.asarray(st.dissipated).copy(),
             "damage": self.damage.copy(),
             "k_normal": np.asarray(self._committed_springs.k_normal).copy(),
             "k_shear": np.asarray(self._committed_springs.k_shear).copy(),
@@ -351,6 +361,7 @@ class CohesiveTerm(SpringTermBase):
         self.state = CohesiveState(
             state["kappa_normal"], state["kappa_shear"], state["failed"],
             state["failure_energy"], state["normal_opening"], state["shear_opening"],
+            state["coupled_damage"], state["coupled_dissipated"],
         )
         self.trial = self.state.copy()
         self.damage = np.array(state["damage"], dtype=np.float64)
@@ -364,9 +375,16 @@ class CohesiveTerm(SpringTermBase):
     # -- matrices -------------------------------------------------------------------------
     def add_matrix_change(self, A: Any, reference: SpringSet) -> None:
         """Add (current − reference) spring matrices to ``A`` (same sparsity pattern)."""
+        def cross(name: str) -> npt.NDArray[np.float64] | None:
+            now, ref = getattr(self.springs, name), getattr(reference, name)
+            if now is None and ref is None:
+                return None
+            return (0.0 if now is None else now) - (0.0 if ref is None else ref)
+
         delta = self.springs._replace(
             k_normal=self.springs.k_normal - reference.k_normal,
             k_shear=self.springs.k_shear - reference.k_shear,
+            k_normal_shear=cross("k_normal_shear"), k_shear_normal=cross("k_shear_normal"),
         )
         entries = create_spring_matrix_entries(
             delta, self.ctx.topology.centroids, self.ctx.cell_blocks

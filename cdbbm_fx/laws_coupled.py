@@ -1,0 +1,215 @@
+# SPDX-License-Identifier: MIT
+r"""Coupled mixed-mode bilinear law: one damage variable whose tractions reach zero.
+
+An alternative to the paper's law (``cohesive.mixed_mode = "coupled"``; the paper's,
+``"criterion"``, is the default). The paper joins two independent bilinear laws (Eqs.
+31–34) and removes a spring when the criterion of Eq. 35 is met, which it usually is while
+the spring still carries a large part of its strengths: on the MMB the springs fail with
+40–66 % of σc and 71–90 % of τc, the load they drop fails the next ones and the crack
+advances in bursts. Here the same onset, fracture energies and criterion define a law in
+the style of Camanho & Dávila (2002) whose tractions fall to zero at failure:
+
+* Normalised openings :math:`x_n = \langle\delta_n\rangle/\delta_{n0}`,
+  :math:`x_s = |\delta_s|/\delta_{s0}` (onsets :math:`\delta_{0} = \sigma_c/K_0` per
+  mode), the equivalent opening :math:`r = \sqrt{x_n^2 + x_s^2}` and the mixity
+  :math:`m_n^2 = x_n^2/r^2`, :math:`m_s^2 = x_s^2/r^2`. Onset at :math:`r = 1` is the
+  quadratic stress criterion :math:`(t_n/\sigma_c)^2 + (t_s/\tau_c)^2 = 1`.
+* Along a proportional path the tractions are :math:`t = (1 - d) K_0 \delta` with the
+  triangular envelope :math:`(1-d)\,r = (r_f - r)/(r_f - 1)` for
+  :math:`1 \le r \le r_f`, so the work per mode to failure is
+  :math:`G_I = m_n^2 r_f G_{I0}`, :math:`G_{II} = m_s^2 r_f G_{II0}` with
+  :math:`G_{0} = \tfrac12 \sigma_c \delta_0` per mode. Eq. 35 with power p then gives the
+  final opening: :math:`r_f = [(m_n^2 G_{I0}/G_{Ic})^p + (m_s^2 G_{II0}/G_{IIc})^p]^{-1/p}`
+  (pure modes: the bilinear laws' :math:`\delta_f/\delta_0`).
+* Damage :math:`d = \max(d_{old}, r_f (r - 1)/((r_f - 1) r))`, irreversible; the spring
+  fails at :math:`d = 1`, where it carries nothing. Compression never damages
+  (:math:`t_n = K_{comp}\delta_n`).
+* Dissipation per area :math:`\int Y\,dd` with :math:`Y = \tfrac12 (K_{n0}
+  \langle\delta_n\rangle^2 + K_{s0}\delta_s^2)`, integrated along the straight opening
+  path from the last evaluated state (32 sub-intervals, exact at fixed mixity: see
+  ``_path_dissipation``), accumulated in
+  :attr:`CohesiveState.dissipated`: it is :math:`G_c` per area for a pure-mode failure and
+  the criterion's :math:`G_I + G_{II}` for a proportional mixed-mode one.
+* Tangent: the full consistent tangent (with the mixity's share of ∂d), not symmetric; the
+  spring sets carry its off-diagonal terms (``SpringSet.k_normal_shear``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .laws import BoolArray, CohesiveResponse, CohesiveState, FloatArray, MixedModeLaw
+
+__all__ = ["coupled_damage", "evaluate_coupled"]
+
+_PATH_INTERVALS = 32
+
+
+def coupled_damage(
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Damage of a virgin spring at openings ``dn, ds`` [mm]: ``(d, r, r_f)`` (d in [0, 1])."""
+    lan, las = law.normal, law.shear
+    xn = np.maximum(dn, 0.0) / lan.onset_opening
+    xs = np.abs(ds) / las.onset_opening
+    r2 = xn * xn + xs * xs
+    r = np.sqrt(r2)
+    safe = np.where(r2 > 0.0, r2, 1.0)
+    mn2 = np.where(r2 > 0.0, xn * xn / safe, 1.0)  # a closed spring: mode I, say
+    a = mn2 * (0.5 * lan.strength * lan.onset_opening) / lan.fracture_energy
+    b = (1.0 - mn2) * (0.5 * las.strength * las.onset_opening) / las.fracture_energy
+    p = law.criterion.power
+    rf = (a**p + b**p) ** (-1.0 / p)  # > 1 since G_0 < G_c in each mode
+    d = np.where(r > 1.0, rf * (r - 1.0) / ((rf - 1.0) * np.where(r > 0.0, r, 1.0)), 0.0)
+    return np.clip(d, 0.0, 1.0), r, rf
+
+
+def _damage_gradient(
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    r"""``(∂d/∂δ_n, ∂d/∂δ_s)`` [1/mm] of :func:`coupled_damage` where it softens.
+
+    :math:`d = c(1 - 1/r)`, :math:`c = r_f/(r_f - 1)`, with :math:`r_f` a function of the
+    mixity :math:`\mu = m_n^2 = x_n^2/r^2`:
+    :math:`\partial d = (c/r^2)\,\partial r - (1 - 1/r)/(r_f - 1)^2\,\partial r_f`,
+    :math:`\partial r_f/\partial\mu = -r_f^{1+p}(a^{p-1} A - b^{p-1} B)` where
+    :math:`a = \mu A`, :math:`b = (1 - \mu) B`, and
+    :math:`\partial\mu/\partial x_n = 2 x_n x_s^2/r^4`,
+    :math:`\partial\mu/\partial x_s = -2 x_n^2 x_s/r^4`.
+    """
+    lan, las = law.normal, law.shear
+    xn = np.maximum(dn, 0.0) / lan.onset_opening
+    xs = np.abs(ds) / las.onset_opening
+    r2 = xn * xn + xs * xs
+    ok = r2 > 1.0
+    r2s = np.where(ok, r2, 1.0)
+    r = np.sqrt(r2s)
+    mu = xn * xn / r2s
+    big_a = 0.5 * lan.strength * lan.onset_opening / lan.fracture_energy
+    big_b = 0.5 * las.strength * las.onset_opening / las.fracture_energy
+    a, b = mu * big_a, (1.0 - mu) * big_b
+    p = law.criterion.power
+    rf = (a**p + b**p) ** (-1.0 / p)
+    c = rf / (rf - 1.0)
+    dd_dr = c / r2s
+    dd_drf = -(1.0 - 1.0 / r) / (rf - 1.0) ** 2
+    pa = a ** (p - 1) if p > 1 else np.ones_like(a)
+    pb = b ** (p - 1) if p > 1 else np.ones_like(b)
+    drf_dmu = -(rf ** (1 + p)) * (pa * big_a - pb * big_b)
+    r4 = r2s * r2s
+    dmu_dxn = 2.0 * xn * xs * xs / r4
+    dmu_dxs = -2.0 * xn * xn * xs / r4
+    dd_dxn = dd_dr * xn / r + dd_drf * drf_dmu * dmu_dxn
+    dd_dxs = dd_dr * xs / r + dd_drf * drf_dmu * dmu_dxs
+    dd_dn = np.where(ok & (dn > 0.0), dd_dxn / lan.onset_opening, 0.0)
+    dd_ds = np.where(ok, dd_dxs * np.sign(ds) / las.onset_opening, 0.0)
+    return dd_dn, dd_ds
+
+
+def _path_dissipation(
+    law: MixedModeLaw, state: CohesiveState, dn: FloatArray, ds: FloatArray, rows: BoolArray
+) -> FloatArray:
+    r"""∫ Y dd along the straight opening path from ``state`` to ``dn, ds`` (rows only).
+
+    With :math:`Y = r^2 g(m)`, :math:`g = m_n^2 G_{I0} + m_s^2 G_{II0}`, and
+    :math:`d = c\,(1 - 1/r)`, :math:`c = r_f/(r_f - 1)`, at fixed mixity
+    :math:`Y\,dd = g\,c\,dr`: the dissipation grows linearly in r while the damage grows
+    (a pure mode gives :math:`G_0 r_f = G_c`). Per sub-interval of the path the mixity of
+    its midpoint is used and r runs between its end values, from where the damage passes
+    its previous value up to :math:`r_f`.
+    """
+    assert state.damage is not None
+    lan, las = law.normal, law.shear
+    g0n = 0.5 * lan.strength * lan.onset_opening
+    g0s = 0.5 * las.strength * las.onset_opening
+    dn0, ds0 = state.normal_opening[rows], state.shear_opening[rows]
+    ddn, dds = dn[rows] - dn0, ds[rows] - ds0
+    d_prev = state.damage[rows].copy()
+    total = np.zeros(d_prev.size)
+    s = np.linspace(0.0, 1.0, _PATH_INTERVALS + 1)
+    _, r_a, _ = coupled_damage(law, dn0, ds0)
+    for k in range(1, s.size):
+        on, os_ = dn0 + s[k] * ddn, ds0 + s[k] * dds
+        d_end, r_b, _ = coupled_damage(law, on, os_)
+        mid = 0.5 * (s[k - 1] + s[k])
+        _, r_m, rf = coupled_damage(law, dn0 + mid * ddn, ds0 + mid * dds)
+        xn = np.maximum(dn0 + mid * ddn, 0.0) / lan.onset_opening
+        xs = np.abs(ds0 + mid * dds) / las.onset_opening
+        r2 = np.where(r_m > 0.0, r_m * r_m, 1.0)
+        g = (xn * xn * g0n + xs * xs * g0s) / r2
+        c = rf / (rf - 1.0)
+        lo = np.maximum(r_a, 1.0 / (1.0 - d_prev / c))  # where d(r) passes d_prev
+        hi = np.minimum(r_b, rf)
+        total += np.where(r_b > r_a, g * c * np.maximum(hi - lo, 0.0), 0.0)
+        d_prev = np.maximum(d_prev, d_end)
+        r_a = r_b
+    return total
+
+
+def evaluate_coupled(
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState
+) -> tuple[CohesiveResponse, CohesiveState]:
+    """:func:`cdbbm_fx.laws.evaluate_cohesive` for a law with ``coupled = True``."""
+    from .laws import CohesiveResponse, CohesiveState
+
+    assert state.damage is not None and state.dissipated is not None
+    assert state.failure_energy is not None
+    lan, las = law.normal, law.shear
+    failed_old = state.failed
+    d_new, r, _ = coupled_damage(law, dn, ds)
+    d = np.where(failed_old, 1.0, np.maximum(state.damage, d_new))
+    failed = failed_old | (d >= 1.0)
+    newly_failed = failed & ~failed_old
+    kn = np.where(failed_old, state.kappa_normal,
+                  np.maximum(state.kappa_normal, np.maximum(dn, 0.0)))
+    ks = np.where(failed_old, state.kappa_shear, np.maximum(state.kappa_shear, np.abs(ds)))
+
+    kc = law.effective_compression_stiffness
+    compressed = dn < 0.0
+    k_comp_failed = kc if law.compression_after_failure else 0.0
+    intact_n = (1.0 - d) * lan.stiffness
+    normal_secant = np.where(failed, np.where(compressed, k_comp_failed, 0.0),
+                             np.where(compressed, kc, intact_n))
+    shear_secant = np.where(failed, 0.0, (1.0 - d) * las.stiffness)
+
+    # Consistent tangent while the damage grows: t = (1 - d) K δ gives
+    # ∂t_n/∂δ_n = (1 - d) K_n - K_n δ_n ∂d/∂δ_n, ∂t_n/∂δ_s = -K_n δ_n ∂d/∂δ_s (and for shear).
+    loading = ~failed & (d_new > state.damage) & (r > 1.0)
+    dd_dn, dd_ds = _damage_gradient(law, dn, ds)
+    normal_tangent = np.where(loading & ~compressed,
+                              intact_n - lan.stiffness * dn * dd_dn, normal_secant)
+    shear_tangent = np.where(loading, shear_secant - las.stiffness * ds * dd_ds, shear_secant)
+    normal_shear = np.where(loading & ~compressed, -lan.stiffness * dn * dd_ds, 0.0)
+    shear_normal = np.where(loading, -las.stiffness * ds * dd_dn, 0.0)
+
+    changed = ~failed_old & (d > state.damage)
+    dissipated = state.dissipated.copy()
+    if np.any(changed):
+        dissipated[changed] += _path_dissipation(law, state, dn, ds, changed)
+    failure_energy = np.where(newly_failed, dissipated, state.failure_energy)
+    g1, g2 = law.mode_energies(kn, ks)
+    response = CohesiveResponse(
+        normal_traction=normal_secant * dn,
+        shear_traction=shear_secant * ds,
+        normal_secant=normal_secant,
+        shear_secant=shear_secant,
+        normal_tangent=normal_tangent,
+        shear_tangent=shear_tangent,
+        damage=d,
+        G_I=g1,
+        G_II=g2,
+        criterion_value=d,
+        newly_failed=newly_failed,
+        normal_damage=d,
+        shear_damage=d,
+        normal_shear_tangent=normal_shear,
+        shear_normal_tangent=shear_normal,
+    )
+    trial = CohesiveState(
+        kappa_normal=kn, kappa_shear=ks, failed=failed, failure_energy=failure_energy,
+        normal_opening=dn.copy(), shear_opening=ds.copy(), damage=d, dissipated=dissipated,
+    )
+    return response, trial
