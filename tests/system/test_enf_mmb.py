@@ -192,3 +192,26 @@ def test_crack_path_band_mesh_on_every_rank():
     # the cohesive springs are as many as the band and the coarse columns beyond a0
     springs = comm.allreduce(model.specimen.cohesive.springs.size)
     assert springs == int(np.count_nonzero(0.5 * (lines[1:] + lines[:-1]) > 9.0))
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_coupled_law_is_the_bilinear_law_in_mode_i_and_smooths_the_mmb():
+    """cohesive.mixed_mode = coupled: the DCB (mode I) curve of the paper's law, and an MMB
+    whose springs fail with no traction left (Newton, not the secant fallback)."""
+    coarse = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 30}
+    _, paper = _run("dcb", coarse)
+    _, coupled = _run("dcb", {**coarse, "cohesive.mixed_mode": "coupled"})
+    p0 = np.array([r["load"] for r in paper.history])
+    p1 = np.array([r["load"] for r in coupled.history])
+    assert coupled.summary["status"] == "completed"
+    np.testing.assert_allclose(p1, p0, rtol=2e-2, atol=1e-3 * p0.max())
+    over = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 60,
+            "cohesive.sigma_c": 220.0, "cohesive.tau_c": 220.0, "cohesive.mixed_mode": "coupled"}
+    model, mmb = _run("mmb", over)
+    s = mmb.summary
+    assert s["status"] == "completed"
+    assert s["nonlinear_iterations"] <= 12 * s["steps"]
+    assert s["energy_bound_ratio"] <= 1.0  # the balance within its trapezoidal bound
+    # (the failure energies are 1.37-1.55 G_c here: above the proportional-path √2 G_c of
+    # the criterion, since the mixity of a spring changes while it softens)
+    assert model.specimen.cohesive.state.failed.sum() > 0
