@@ -26,7 +26,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from .lowrank import SpringLowRankSolver, compute_spring_directions
+from .lowrank import SpringLowRankSolver, compute_spring_directions, low_rank_applies
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
@@ -147,8 +147,7 @@ class QuasiStaticCrackStepper:
         solver: ReusedFactorSolver | SpringLowRankSolver
         # the Woodbury path knows only the cohesive springs' changes: any other term that
         # changes the operator during a step (contact) needs the generic GMRES path
-        if (self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact
-                and not self.cohesive.law.coupled):  # Woodbury knows diagonal changes only
+        if self.low_rank and low_rank_applies(sys_.ctx, self.cohesive):
             directions = compute_spring_directions(
                 coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
             solver = SpringLowRankSolver(sys_.ctx.comm, directions, prefix=self.prefix,

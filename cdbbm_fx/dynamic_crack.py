@@ -50,7 +50,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from .lowrank import SpringLowRankSolver, compute_spring_directions
+from .lowrank import SpringLowRankSolver, compute_spring_directions, low_rank_applies
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
@@ -189,8 +189,7 @@ class DynamicCrackStepper:
         A = K.duplicate(copy=True)
         self._levels: OrderedDict[float, Solver] = OrderedDict()
         self._directions = None
-        if (self.low_rank and sys_.ctx.comm.size == 1 and not sys_.ctx.scene.effects.contact
-                and not self.cohesive.law.coupled):  # Woodbury knows diagonal changes only
+        if self.low_rank and low_rank_applies(sys_.ctx, self.cohesive):
             self._directions = compute_spring_directions(
                 coh.initial, sys_.ctx.topology.centroids, sys_.ctx.cell_blocks)
         self._ops = (K, M, base, A, reference)

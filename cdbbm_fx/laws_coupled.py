@@ -48,21 +48,33 @@ __all__ = ["coupled_damage", "evaluate_coupled"]
 _PATH_INTERVALS = 32
 
 
+def _onset_ratios(law: MixedModeLaw) -> tuple[float, float]:
+    """``(G_I0/G_Ic, G_II0/G_IIc)``: elastic energy at onset over fracture energy, per mode."""
+    lan, las = law.normal, law.shear
+    return (0.5 * lan.strength * lan.onset_opening / lan.fracture_energy,
+            0.5 * las.strength * las.onset_opening / las.fracture_energy)
+
+
+def _equivalent_opening(
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``(x_n, x_s, r², μ = m_n², r_f)`` at openings ``dn, ds`` [mm] (module docstring)."""
+    xn = np.maximum(dn, 0.0) / law.normal.onset_opening
+    xs = np.abs(ds) / law.shear.onset_opening
+    r2 = xn * xn + xs * xs
+    mu = np.where(r2 > 0.0, xn * xn / np.where(r2 > 0.0, r2, 1.0), 1.0)  # closed: mode I
+    big_a, big_b = _onset_ratios(law)
+    p = law.criterion.power
+    rf = ((mu * big_a) ** p + ((1.0 - mu) * big_b) ** p) ** (-1.0 / p)  # > 1: G_0 < G_c
+    return xn, xs, r2, mu, rf
+
+
 def coupled_damage(
     law: MixedModeLaw, dn: FloatArray, ds: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Damage of a virgin spring at openings ``dn, ds`` [mm]: ``(d, r, r_f)`` (d in [0, 1])."""
-    lan, las = law.normal, law.shear
-    xn = np.maximum(dn, 0.0) / lan.onset_opening
-    xs = np.abs(ds) / las.onset_opening
-    r2 = xn * xn + xs * xs
+    _, _, r2, _, rf = _equivalent_opening(law, dn, ds)
     r = np.sqrt(r2)
-    safe = np.where(r2 > 0.0, r2, 1.0)
-    mn2 = np.where(r2 > 0.0, xn * xn / safe, 1.0)  # a closed spring: mode I, say
-    a = mn2 * (0.5 * lan.strength * lan.onset_opening) / lan.fracture_energy
-    b = (1.0 - mn2) * (0.5 * las.strength * las.onset_opening) / las.fracture_energy
-    p = law.criterion.power
-    rf = (a**p + b**p) ** (-1.0 / p)  # > 1 since G_0 < G_c in each mode
     d = np.where(r > 1.0, rf * (r - 1.0) / ((rf - 1.0) * np.where(r > 0.0, r, 1.0)), 0.0)
     return np.clip(d, 0.0, 1.0), r, rf
 
@@ -81,18 +93,13 @@ def _damage_gradient(
     :math:`\partial\mu/\partial x_s = -2 x_n^2 x_s/r^4`.
     """
     lan, las = law.normal, law.shear
-    xn = np.maximum(dn, 0.0) / lan.onset_opening
-    xs = np.abs(ds) / las.onset_opening
-    r2 = xn * xn + xs * xs
-    ok = r2 > 1.0
+    xn, xs, r2, mu, rf = _equivalent_opening(law, dn, ds)
+    ok = r2 > 1.0  # softening only: elsewhere the gradient is zero
     r2s = np.where(ok, r2, 1.0)
     r = np.sqrt(r2s)
-    mu = xn * xn / r2s
-    big_a = 0.5 * lan.strength * lan.onset_opening / lan.fracture_energy
-    big_b = 0.5 * las.strength * las.onset_opening / las.fracture_energy
+    big_a, big_b = _onset_ratios(law)
     a, b = mu * big_a, (1.0 - mu) * big_b
     p = law.criterion.power
-    rf = (a**p + b**p) ** (-1.0 / p)
     c = rf / (rf - 1.0)
     dd_dr = c / r2s
     dd_drf = -(1.0 - 1.0 / r) / (rf - 1.0) ** 2

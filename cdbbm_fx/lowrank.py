@@ -76,6 +76,16 @@ def compute_spring_directions(
                             np.einsum("nki,nk->ni", G, t))
 
 
+def low_rank_applies(ctx: Any, cohesive: Any) -> bool:
+    """Whether the Woodbury path can follow a run.
+
+    It needs one rank, no contact (contact changes the operator too) and a cohesive law
+    whose tangent changes are diagonal in (n, t) (not the coupled law).
+    """
+    return (ctx.comm.size == 1 and not ctx.scene.effects.contact
+            and not cohesive.law.coupled)
+
+
 class SpringLowRankSolver:
     """LU of a reference operator, and Woodbury updates for the springs changed since.
 

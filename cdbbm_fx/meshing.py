@@ -244,10 +244,30 @@ def specimen_x_lines(scene: Scene) -> npt.NDArray[np.float64] | None:
         return None
     length, end = g.length, scene.band_end()
     breaks = sorted({0.0, g.a0, end, 0.5 * length, length})
-    parts = [np.zeros(1)]
-    for lo, hi in itertools.pairwise(breaks):
-        spacing = m.fine_dx if g.a0 <= lo and hi <= end else m.dx
-        n = max(1, round((hi - lo) / spacing))
+    spacings = [m.fine_dx if g.a0 <= lo and hi <= end else m.dx
+                for lo, hi in itertools.pairwise(breaks)]
+    return mesh_lines(breaks, spacings)
+
+
+def mesh_lines(
+    breaks: npt.ArrayLike, spacing: float | npt.ArrayLike
+) -> npt.NDArray[np.float64]:
+    """Equally spaced lines in each segment between consecutive ``breaks``.
+
+    Each segment of length ``ℓ`` gets ``max(1, round(ℓ/spacing))`` equal intervals.
+
+    Args:
+        breaks: Increasing positions that must be mesh lines (mm), shape ``(m,)``.
+        spacing: Target spacing (mm), > 0: one for all segments or one per segment.
+
+    Returns:
+        The lines, increasing, including every break (mm).
+    """
+    b = np.asarray(breaks, dtype=np.float64)
+    spacings = np.broadcast_to(np.asarray(spacing, dtype=np.float64), (max(b.size - 1, 0),))
+    parts = [b[:1]]
+    for (lo, hi), h in zip(itertools.pairwise(b), spacings, strict=True):
+        n = max(1, round((hi - lo) / h))
         parts.append(np.linspace(lo, hi, n + 1)[1:])
     return np.concatenate(parts)
 

@@ -25,7 +25,6 @@ Choices made here (also in ``docs/reference_fem.md``):
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from enum import Enum
@@ -34,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from cdbbm_fx.laws import MixedModeCriterion, MixedModeLaw
-from cdbbm_fx.meshing import specimen_x_lines
+from cdbbm_fx.meshing import mesh_lines, specimen_x_lines
 from cdbbm_fx.scene import Scene, SceneError
 
 __all__ = [
@@ -152,26 +151,6 @@ class FEMConfig:
         The energy to advance the crack by ``(2L - a0)/fem.steps`` at ``fracture_energy``.
         """
         return self.fracture_energy * self.thickness * (self.length - self.a0) / self.steps
-
-
-def mesh_lines(breaks: npt.ArrayLike, spacing: float) -> npt.NDArray[np.float64]:
-    """Equally spaced lines in each segment between consecutive ``breaks``.
-
-    Each segment of length ``ℓ`` gets ``max(1, round(ℓ/spacing))`` equal intervals.
-
-    Args:
-        breaks: Increasing positions that must be mesh lines (mm), shape ``(m,)``.
-        spacing: Target spacing (mm), > 0.
-
-    Returns:
-        The lines, increasing, including every break (mm).
-    """
-    b = np.asarray(breaks, dtype=np.float64)
-    parts = [b[:1]]
-    for lo, hi in itertools.pairwise(b):
-        n = max(1, round((hi - lo) / spacing))
-        parts.append(np.linspace(lo, hi, n + 1)[1:])
-    return np.concatenate(parts)
 
 
 def _law(scene: Scene, dy: float) -> tuple[MixedModeLaw, float]:

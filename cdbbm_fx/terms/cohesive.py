@@ -229,8 +229,9 @@ class CohesiveTerm(SpringTermBase):
         kn = np.where(failed, 0.0, self.areas * kn_t)
         ks = np.where(failed, 0.0, self.areas * ks_t)
         cross: dict[str, Any] = {"k_normal_shear": None, "k_shear_normal": None}
-        ns, sn = response.normal_shear_tangent, response.shear_normal_tangent
-        if self.law.coupled and ns is not None and sn is not None:  # off-diagonal tangent
+        if self.law.coupled:  # its off-diagonal tangent (zero for the paper's law)
+            ns, sn = response.normal_shear_tangent, response.shear_normal_tangent
+            assert ns is not None and sn is not None
             keep = ~failed & ~flipper
             cross = {"k_normal_shear": np.where(keep, self.areas * ns, 0.0),
                      "k_shear_normal": np.where(keep, self.areas * sn, 0.0)}

@@ -123,26 +123,7 @@ def test_scene_parameter_selects_the_law():
 
 
 @pytest.mark.parametrize("angle", [0.2, 0.5, 0.8])
-def test_tangent_diagonal_matches_finite_differences_in_mixed_mode(angle):
-    law = _law()
-    n0, s0, xn, xs = _direction(law, angle)
-    rf, _, _ = _expected(law, xn, xs)
-    dn, ds = 0.4 * rf * n0, 0.4 * rf * s0
-    resp, _ = evaluate_cohesive(law, [dn], [ds], CohesiveState.intact(1))
-    for k, (x, name) in enumerate(((dn, "normal"), (ds, "shear"))):
-        h = 1e-7 * x
-        plus = [dn + h, ds] if k == 0 else [dn, ds + h]
-        minus = [dn - h, ds] if k == 0 else [dn, ds - h]
-        rp, _ = evaluate_cohesive(law, [plus[0]], [plus[1]], CohesiveState.intact(1))
-        rm, _ = evaluate_cohesive(law, [minus[0]], [minus[1]], CohesiveState.intact(1))
-        tp = getattr(rp, f"{name}_traction")[0]
-        tm = getattr(rm, f"{name}_traction")[0]
-        assert getattr(resp, f"{name}_tangent")[0] == pytest.approx((tp - tm) / (2 * h),
-                                                                    rel=1e-5)
-
-
-@pytest.mark.parametrize("angle", [0.2, 0.5, 0.8])
-def test_off_diagonal_tangent_matches_finite_differences(angle):
+def test_full_tangent_matches_finite_differences_in_mixed_mode(angle):
     law = _law()
     n0, s0, xn, xs = _direction(law, angle)
     rf, _, _ = _expected(law, xn, xs)
@@ -151,10 +132,12 @@ def test_off_diagonal_tangent_matches_finite_differences(angle):
 
     def tractions(n, s):
         r, _ = evaluate_cohesive(law, [n], [s], CohesiveState.intact(1))
-        return r.normal_traction[0], r.shear_traction[0]
+        return np.array([r.normal_traction[0], r.shear_traction[0]])
 
-    hs, hn = 1e-7 * ds, 1e-7 * dn
-    dtn_dds = (tractions(dn, ds + hs)[0] - tractions(dn, ds - hs)[0]) / (2 * hs)
-    dts_ddn = (tractions(dn + hn, ds)[1] - tractions(dn - hn, ds)[1]) / (2 * hn)
-    assert resp.normal_shear_tangent[0] == pytest.approx(dtn_dds, rel=1e-5)
-    assert resp.shear_normal_tangent[0] == pytest.approx(dts_ddn, rel=1e-5)
+    hn, hs = 1e-7 * dn, 1e-7 * ds
+    by_dn = (tractions(dn + hn, ds) - tractions(dn - hn, ds)) / (2 * hn)
+    by_ds = (tractions(dn, ds + hs) - tractions(dn, ds - hs)) / (2 * hs)
+    assert resp.normal_tangent[0] == pytest.approx(by_dn[0], rel=1e-5)
+    assert resp.shear_tangent[0] == pytest.approx(by_ds[1], rel=1e-5)
+    assert resp.normal_shear_tangent[0] == pytest.approx(by_ds[0], rel=1e-5)
+    assert resp.shear_normal_tangent[0] == pytest.approx(by_dn[1], rel=1e-5)
