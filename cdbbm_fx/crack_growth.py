@@ -27,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .lowrank import SpringLowRankSolver, compute_spring_directions, low_rank_applies
+from .snapback import SnapBackTracing
 from .system import ReusedFactorSolver, SubBlockSystem, TermTimer
 from .terms.base import Operator
 from .terms.cohesive import CohesiveTerm
@@ -59,7 +60,7 @@ class CrackStepState(NamedTuple):
     open_close: int = 0
 
 
-class QuasiStaticCrackStepper:
+class QuasiStaticCrackStepper(SnapBackTracing):
     """Displacement-controlled quasi-static stepping with a monotone secant iteration.
 
     Args:
@@ -122,6 +123,11 @@ class QuasiStaticCrackStepper:
         # (0 disables) and falling
         self.polish_below = 1e-3
         self.polished = 0
+        # Newton's failures at a snap-back are first followed along the path
+        # (cdbbm_fx.snapback); the secant relaxation is the fallback
+        self.trace_snap_backs = True  # solver.snap_back = "trace"
+        self.traced = 0
+        self._t_committed = 0.0
         self.solver: ReusedFactorSolver | SpringLowRankSolver | None = None
         # serial runs solve with the LU of the last factorized operator plus a Woodbury
         # update of the changed cohesive springs (cdbbm_fx.lowrank); MPI runs, or False
@@ -169,6 +175,7 @@ class QuasiStaticCrackStepper:
                     t_new = t_done + span
                     if self.contact is not None:
                         base, A = self._begin_contact_step(base, A, reference)
+                    self._t_committed = t_done
                     ok, its, oc = self._attempt(t_new, base, reference, A, solver, b, x)
                     self.total_iterations += its
                     if ok:
@@ -214,14 +221,24 @@ class QuasiStaticCrackStepper:
         """
         coh, contact = self.cohesive, self.contact
         its_total, rounds, stiffenings = 0, 0, 0
+        # a snap-back trace commits its sub-steps: a later failure goes back to here
+        start = coh.save_committed()
         while True:
             ok, its = False, 0
             if self.method == "newton":
                 ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
-                if not ok:  # a local snap-back: relax into the next stable state
-                    self.fallbacks += 1
-                    coh.reset_trial()  # the contact states stay as last decided
+                if not ok:  # the contact states stay as last decided
+                    coh.restore_committed(start)
                     self._restore(x)
+                if not ok and self.trace_snap_backs:  # a local snap-back: follow it
+                    ok, more = self._trace_snap_back(
+                        self._t_committed, t_new, base, reference, A, solver, b, x)
+                    its += more
+                    self.traced += ok
+                    if not ok:
+                        self._restore(x)
+                if not ok:  # relax into the next stable state
+                    self.fallbacks += 1
             if not ok:
                 ok, more = self._attempt_secant(
                     t_new, base, reference, A, solver, b, x,
@@ -229,6 +246,8 @@ class QuasiStaticCrackStepper:
                 )
                 its += more
             its_total += its
+            if not ok:
+                coh.restore_committed(start)
             if not ok or contact is None:
                 return ok, its_total, rounds
             rounds += 1
@@ -281,8 +300,8 @@ class QuasiStaticCrackStepper:
             "position": np.array([index, step, cuts], dtype=np.int64),
             "time": np.array(t_done),
             "unknowns": self._last.unknowns.copy(),
-            "counters": np.array([self.total_iterations, self.total_cuts, self.fallbacks],
-                                 dtype=np.int64),
+            "counters": np.array([self.total_iterations, self.total_cuts, self.fallbacks,
+                                  self.traced], dtype=np.int64),
         }
 
     def load_state_dict(self, state: Any) -> None:
@@ -293,7 +312,9 @@ class QuasiStaticCrackStepper:
         r = self._resume
         assert r is not None
         index, step, cuts = (int(v) for v in r["position"])
-        self.total_iterations, self.total_cuts, self.fallbacks = (int(v) for v in r["counters"])
+        counters = [int(v) for v in r["counters"]]
+        self.total_iterations, self.total_cuts, self.fallbacks = counters[:3]
+        self.traced = counters[3] if len(counters) > 3 else 0  # older checkpoints: 3
         with x.localForm() as loc:
             if loc.array.shape != r["unknowns"].shape:
                 raise ValueError(f"checkpoint holds {r['unknowns'].size} local unknowns, this "
@@ -436,6 +457,11 @@ class QuasiStaticCrackStepper:
         """
         coh, timer = self.cohesive, self.timer
         self._assemble_secant_rhs(b, t_new)
+        # start from the secant stiffness of the history at x: the committed springs hold
+        # the tangent of the last Newton step, whose softening slopes would overshoot the
+        # first solve into failures the iteration then has to heal one by one
+        with x.localForm() as loc:
+            coh.update(np.asarray(loc.array), monotone=self.monotone)
         previous, cooldown, its = np.inf, 0, 0
         for it in range(1, max_iterations + 1):
             self._solve_operator(A, base, reference, solver, b, x, initial_guess=True)

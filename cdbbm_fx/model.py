@@ -601,6 +601,7 @@ class _FracturePlan(_PlanBase):
             lu_package=s.lu_package, timer=m.timer,
             contact=spec.contact, max_open_close=m.scene.contact.max_open_close,
         )
+        self.stepper.trace_snap_backs = s.snap_back == "trace"
         self._start()
         self.stepper.run(on_step)
 
@@ -729,6 +730,8 @@ class _FracturePlan(_PlanBase):
             summary["nonlinear_iterations"] = self.stepper.total_iterations
             summary["step_cuts"] = self.stepper.total_cuts
             summary["secant_fallbacks"] = self.stepper.fallbacks
+            if hasattr(self.stepper, "traced"):  # quasi-static: snap-backs followed
+                summary["snap_back_traces"] = self.stepper.traced
             contact = self.model.specimen.contact if self.model.specimen else None
             if contact is not None:
                 summary["contact"] = {

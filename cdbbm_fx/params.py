@@ -521,6 +521,12 @@ class Solver(SectionBase):
         "falls back to the secant iteration when it fails) or secant (monotone secant only)",
         choices=("newton", "secant"),
     )
+    snap_back: str = param(
+        "trace", "-", "quasi-static crack growth, where Newton fails (a snap-back): trace "
+        "(follow the path with the opening of the spring nearest to failure as the control, "
+        "then the secant iteration if that fails) or relax (the secant iteration only)",
+        choices=("trace", "relax"),
+    )
     max_iterations: int = param(
         40, "-", "quasi-static crack growth: iterations per step before a step cut", low=1
     )

@@ -321,6 +321,31 @@ class CohesiveTerm(SpringTermBase):
         self._entries = None
         self._reset_flips()
 
+    def save_committed(self) -> tuple[CohesiveState, SpringSet]:
+        """The committed history and stiffness, for :meth:`restore_committed`.
+
+        A snap-back trace (:mod:`cdbbm_fx.snapback`) commits its sub-steps; if it fails,
+        the step goes back to where it started.
+        """
+        return self.state.copy(), self._committed_springs
+
+    def restore_committed(self, saved: tuple[CohesiveState, SpringSet]) -> None:
+        """Go back to a :meth:`save_committed` state (and discard the trial)."""
+        state, springs = saved
+        self.state, self._committed_springs = state.copy(), springs
+        self.reset_trial()
+
+    def committed_progress(self) -> npt.NDArray[np.float64]:
+        """How near each intact spring is to failure at its committed state, −1 if failed.
+
+        The criterion value (Eq. 35 for the paper's law, the damage for the coupled law):
+        1 at failure, growing monotonically with the opening history.
+        """
+        st = self.state
+        response, _ = evaluate_cohesive(self.law, st.normal_opening, st.shear_opening, st,
+                                        book_failures=False)
+        return np.where(st.failed, -1.0, response.criterion_value)
+
     def begin_attempt(self) -> None:
         """Start a Newton attempt from the committed state (branch-switch counts)."""
         self._reset_flips()

@@ -240,7 +240,9 @@ class ContactTerm(TermBase):
         fresh = self.surface.just_opened[pairs.slave_side] | self.surface.just_opened[
             pairs.master_side
         ]
-        state[fresh & (state == OPEN)] = SLIDING  # module 4: failed springs start sliding
+        # module 4: failed springs start sliding, where their faces touch; a spring that
+        # failed while open (mode I) leaves a gap, and a closed contact would pull it shut
+        state[fresh & (state == OPEN) & (pairs.gap <= self.penetration_tolerance)] = SLIDING
         # touching or penetrating at the step start: closed, as DDA starts such contacts
         touching = (state == OPEN) & (pairs.gap <= 0.0)
         state[touching] = LOCKED if self.law.can_stick else SLIDING
