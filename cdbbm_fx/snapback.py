@@ -95,6 +95,10 @@ class SnapBackTracing:
                 its += n
                 if np.isfinite(slope):
                     rise = slope
+                if ok and coh.newly_failed_count() > 1 and increment > self.min_increment:
+                    # between two failures the path may have risen past the target and
+                    # fallen again, unseen by the slopes at the ends: one failure per sub-step
+                    ok = False
                 peak = t_try
                 if ok and rise > 0.0 > fall:
                     # t passed a maximum inside the sub-step: with slopes varying linearly

@@ -346,6 +346,11 @@ class CohesiveTerm(SpringTermBase):
                                         book_failures=False)
         return np.where(st.failed, -1.0, response.criterion_value)
 
+    def newly_failed_count(self) -> int:
+        """Springs failed in the trial but not in the committed state (all ranks)."""
+        local = int(np.count_nonzero(self.trial.failed & ~self.state.failed))
+        return int(self.ctx.comm.allreduce(local))
+
     def begin_attempt(self) -> None:
         """Start a Newton attempt from the committed state (branch-switch counts)."""
         self._reset_flips()

@@ -68,9 +68,21 @@ def test_enf_follows_the_analytical_branches():
     pre = (a <= a0) & (P < 0.9 * peak)
     slope = np.polyfit(D[pre], P[pre], 1)[0]
     assert slope * float(enf_compliance(a0, **kw)) == pytest.approx(1.0, rel=0.05)
-    # after the drop, the stable branches of Eqs. 43 (a0 < a <= L) and 44 (a > L); the drop
-    # ends when the crack stops jumping: the first step after the peak, with the crack
-    # past a0, that advances it by at most one sub-block
+    for (lo, hi), err in _post_drop_errors(model, result).items():
+        assert err.size >= 5
+        assert np.abs(err).max() < 0.05, (lo, hi, err)
+
+
+def _post_drop_errors(model, result):
+    """Relative errors of P on the stable branches after the drop, Eqs. 43 (a0 < a ≤ L)
+    and 44 (a > L), keyed by the crack-length range. The drop ends when the crack stops
+    jumping: the first step after the peak, with the crack past a0, that advances it by at
+    most one sub-block."""
+    kw, _ = _enf_reference(model.scene)
+    a0 = model.scene.geometry.a0
+    D = np.array([r["delta"] for r in result.history])
+    P = np.array([r["load"] for r in result.history])
+    a = np.array([r["crack_length"] for r in result.history])
     a_grid = np.linspace(0.72 * kw["L"], 1.99 * kw["L"], 4000)
     D_ref, P_ref = enf_propagation(a_grid, G_IIc=model.scene.cohesive.G_IIc, **kw)
     jump = int(np.argmax(P))
@@ -78,11 +90,31 @@ def test_enf_follows_the_analytical_branches():
     growth = np.diff(a, prepend=a[0])
     calm = (steps > jump) & (a > a0) & (growth <= model.scene.mesh.dx * (1 + 1e-9))
     arrested = int(np.argmax(calm))
+    errors = {}
     for lo, hi in ((a0, kw["L"]), (kw["L"], 2 * kw["L"])):
-        sel = (np.arange(P.size) > arrested) & (a > lo) & (a <= hi)
-        assert sel.sum() >= 5
-        err = P[sel] / np.interp(D[sel], D_ref, P_ref) - 1.0
-        assert np.abs(err).max() < 0.05, (lo, hi, err)
+        sel = (steps > arrested) & (a > lo) & (a <= hi)
+        errors[(lo, hi)] = P[sel] / np.interp(D[sel], D_ref, P_ref) - 1.0
+    return errors
+
+
+@pytest.mark.usefixtures("serial_only")
+def test_enf_crack_jump_where_the_secant_creeps_is_traced():
+    """τc = 200 MPa on the coarse mesh: at the jump the secant relaxation crept (its change
+    stayed at 5e-6–8e-6 against 1e-6 for 400 iterations, every halving) and the run failed;
+    followed along the path (cdbbm_fx.snapback) it completes without the secant."""
+    model, result = _run("enf", {**COARSE, "cohesive.tau_c": 200.0})
+    _check_contract(result, ("delta", "load", "crack_length"))
+    s = result.summary
+    assert s["snap_back_traces"] > 0 and s["secant_fallbacks"] == 0
+    assert s["energy_bound_ratio"] <= 1.0
+    _, peak = _enf_reference(model.scene)
+    assert max(r["load"] for r in result.history) == pytest.approx(peak, rel=0.12)
+    # a > L at the coarse mesh's accuracy: 0.6 mm springs leave a sawtooth on the branch
+    # (measured −6.5…−1.3 % here; τc = 220: −2.1…+3.5 %, τc = 240: +1.8…+8.5 %); the 5 % of
+    # issue #4 is checked on the default mesh (test_enf_follows_the_analytical_branches)
+    beyond = _post_drop_errors(model, result)[(model.scene.geometry.length / 2,
+                                                model.scene.geometry.length)]
+    assert beyond.size >= 3 and np.abs(beyond).max() < 0.08, beyond
 
 
 @pytest.mark.usefixtures("serial_only")
