@@ -457,11 +457,6 @@ class QuasiStaticCrackStepper(SnapBackTracing):
         """
         coh, timer = self.cohesive, self.timer
         self._assemble_secant_rhs(b, t_new)
-        # start from the secant stiffness of the history at x: the committed springs hold
-        # the tangent of the last Newton step, whose softening slopes would overshoot the
-        # first solve into failures the iteration then has to heal one by one
-        with x.localForm() as loc:
-            coh.update(np.asarray(loc.array), monotone=self.monotone)
         previous, cooldown, its = np.inf, 0, 0
         for it in range(1, max_iterations + 1):
             self._solve_operator(A, base, reference, solver, b, x, initial_guess=True)

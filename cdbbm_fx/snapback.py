@@ -126,7 +126,7 @@ class SnapBackTracing:
                     if increment < self.min_increment:
                         return False, its
                     continue
-                coh.commit()
+                coh.commit_substep()
                 t, slope = t_try, fall
                 if n <= 4:
                     increment *= 1.5
@@ -200,15 +200,16 @@ class SnapBackTracing:
     ) -> tuple[bool, float, int, tuple[float, float]]:
         """Solve ``r(x, t) = 0``, ``w(x) = target`` from ``(x, t)``.
 
-        Returns (ok, t, iterations, (dt/dw near the start, dt/dw at the solution)): the
+        Returns (ok, t, iterations, (dt/dw near the start, dt/dw near the solution)): the
         path's slopes, whose signs tell whether t passed a maximum within the sub-step.
         The first is taken at the first iterate, not at ``x``: there the springs sit on
-        their history and the tangent is the unloading one.
+        their history and the tangent is the unloading one; the second at the last
+        iterate before convergence.
         """
         coh = self.cohesive  # type: ignore[attr-defined]
         r, dx, q, _ = self._work  # type: ignore[attr-defined]
         y = dx.duplicate()
-        slope_start = np.nan
+        slope_start = sensitivity = np.nan
         try:
             best, stalled = np.inf, 0
             for it in range(1, self.max_iterations + 1):  # type: ignore[attr-defined]
@@ -216,8 +217,8 @@ class SnapBackTracing:
                 b.axpy(t - t_start, b_rate)
                 r_norm = self._residual(x, base, b, r, q)  # type: ignore[attr-defined]
                 if it > 1 and r_norm <= self.residual_tolerance * b.norm():  # type: ignore[attr-defined]
-                    self._solve_operator(A, base, reference, solver, b_rate, y)  # type: ignore[attr-defined]
-                    return True, t, it - 1, (slope_start, 1.0 / control(y))
+                    # the slope of the last iterate's linearisation (saves a solve)
+                    return True, t, it - 1, (slope_start, 1.0 / sensitivity)
                 if it == 1:  # an equilibrium at the old control: nothing to compare yet
                     pass
                 elif r_norm < 0.5 * best:

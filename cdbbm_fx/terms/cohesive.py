@@ -299,6 +299,14 @@ class CohesiveTerm(SpringTermBase):
         The springs that failed in the step are booked here the work up to their failure
         point on the opening path from the committed state (:func:`book_failures`).
         """
+        self.commit_substep()
+
+    def commit_substep(self) -> None:
+        """Accept the trial as a point on the path within a step (:mod:`cdbbm_fx.snapback`).
+
+        The same as :meth:`commit` for the histories; kept apart so that a step's own
+        commit (what observers of accepted steps wrap) happens once per step.
+        """
         self.state = book_failures(self.law, self.state, self.trial)
         self._committed_springs = self.springs
         self._reset_flips()

@@ -243,6 +243,11 @@ def test_coupled_law_is_the_bilinear_law_in_mode_i_and_smooths_the_mmb():
     s = mmb.summary
     assert s["status"] == "completed"
     assert s["nonlinear_iterations"] <= 12 * s["steps"]
+    # the springs fail open (mode I share): their crack-face contacts start open, so once
+    # the pre-crack faces have settled (steps 1-2) no step needs a second open–close round
+    # (starting them sliding, module 4, pulled the faces shut: 2-3 rounds a failure)
+    rounds = [(r["step"], r["open_close"]) for r in mmb.history[2:] if r["open_close"] != 1]
+    assert not rounds
     assert s["energy_bound_ratio"] <= 1.0  # the balance within its trapezoidal bound
     # (the failure energies are 1.37-1.55 G_c here: above the proportional-path √2 G_c of
     # the criterion, since the mixity of a spring changes while it softens)
