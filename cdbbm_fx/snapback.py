@@ -11,9 +11,10 @@ for hundreds of iterations.
 Here the path itself is followed with the control taken over by the opening of the spring
 that fails next (the *local arc-length* of Alfano & Crisfield 2003, Int. J. Numer. Meth.
 Engng 58: 999–1048; the same idea as the crack-mouth opening control of experiments). Per
-sub-step the control spring k (the intact spring nearest to failure by its criterion) and its opening direction
-:math:`e = (x_n, x_s)/|x|` (openings in units of the onsets, :math:`x = \delta/\delta_0`)
-at the committed state give a linear functional of the unknowns,
+sub-step the control spring k (the intact spring nearest to failure by its criterion) and
+its opening direction :math:`e = (x_n, x_s)/|x|` (openings in units of the onsets,
+:math:`x = \delta/\delta_0`) at the committed state give a linear functional of the
+unknowns,
 
 .. math:: w(a) = e_n\,\delta_{n,k}(a)/\delta_{n0} + e_s\,\delta_{s,k}(a)/\delta_{s0},
 
@@ -24,6 +25,13 @@ f is affine in t). Bordered Newton: :math:`J y_1 = r`, :math:`J y_2 = \partial f
 \, y_2` — two solves with one operator. Every converged sub-step is committed (the springs'
 histories follow the traced path), until t rises past the step's target again on the
 stable branch, where a plain Newton solve at the target finishes the step.
+
+Where the discrete crack leaves several equilibria at the target (one spring more or less
+failed), the trace keeps the first one on the path. So a sub-step is redone with half the
+increment when it may have crossed the target unseen: when t passed a maximum inside it
+that may reach the target (its slopes dt/dw at the two ends change sign), or when two
+springs failed in it (between two failures the path may rise past the target and fall).
+The increment grows ×1.5 after an easy sub-step and halves after a failed one.
 
 The traced states are equilibria, so the springs dissipate exactly what the path asks for;
 the energy of the snap-back (the area the path encloses, which a displacement-controlled

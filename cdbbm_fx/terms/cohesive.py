@@ -350,6 +350,7 @@ class CohesiveTerm(SpringTermBase):
         1 at failure, growing monotonically with the opening history.
         """
         st = self.state
+        assert st.normal_opening is not None and st.shear_opening is not None
         response, _ = evaluate_cohesive(self.law, st.normal_opening, st.shear_opening, st,
                                         book_failures=False)
         return np.where(st.failed, -1.0, response.criterion_value)
