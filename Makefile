@@ -7,6 +7,7 @@
 #   make stability  the whole stability suite (tests/stability, slow cases too) and its
 #                   table case x method (report/stability.md)
 #   make benchmark  wall time of the default DCB and its split (prints figures)
+#   make benchmark-mmb  the MMB of issue #4 against beam theory (~20 min; prints figures)
 #   make lint       ruff + mypy
 SHELL := /bin/bash
 VENV ?= .venv
@@ -17,7 +18,7 @@ REPORT_DIR ?= report
 PYTEST_ARGS ?=
 STAMP := $(VENV)/.installed-$(shell echo "$(EXTRAS)" | tr ',' '-')
 
-.PHONY: venv report test test-slow stability benchmark lint clean
+.PHONY: venv report test test-slow stability benchmark benchmark-mmb lint clean
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml tools/find_python.sh
@@ -52,6 +53,9 @@ stability: venv
 
 benchmark: venv
 	$(PY) benchmarks/dcb.py
+
+benchmark-mmb: venv
+	$(PY) benchmarks/mmb.py --out out/benchmark-mmb
 
 lint: venv
 	$(VENV)/bin/ruff check cdbbm_fx reference_fem verification demos tests
