@@ -268,7 +268,8 @@ class CDBBMModel:
 
     # -- run --------------------------------------------------------------------------------
     def run(
-        self, out_dir: Path | None = None, *, progress: bool = False, resume: bool = False
+        self, out_dir: Path | str | None = None, *, progress: bool = False,
+        resume: bool = False,
     ) -> RunResult:
         """Run the scene; write ``history.csv``, ``summary.json`` (and ``deflection.csv``).
 
@@ -288,6 +289,7 @@ class CDBBMModel:
         scene, comm = self.scene, self.comm
         rank0 = comm.rank == 0
         t_start = time.perf_counter()
+        out_dir = Path(out_dir) if out_dir is not None else None
         if out_dir is not None and rank0:
             out_dir.mkdir(parents=True, exist_ok=True)
         plan: _PlanBase

@@ -205,7 +205,7 @@ def test_dynamic_cantilever_resumes_velocities_identically(tmp_path):
     shutil.copytree(tmp_path / "full", part)
     status = json.loads((part / "summary.json").read_text())
     (part / "summary.json").write_text(json.dumps({**status, "status": "interrupted"}))
-    resumed = CDBBMModel(scene).run(part, resume=True)
+    resumed = CDBBMModel(scene).run(str(part), resume=True)  # a str folder works too
     assert resumed.summary["resumed_from_step"] == 20
     assert len(resumed.history) == 23
     a, b = _history(full), _history(resumed)
