@@ -156,8 +156,8 @@ CASES: list[Case] = [
          note="150 steps by default → 15", extra=_crack_grew),
     Case("DCB bonding stiffness 1e5 E·B (100x default)", "cdbbm", "dcb",
          {**COARSE_DCB, "bonding.stiffness": 1.0e5}, slow=True,
-         note="the issue's 1000 E is the default already",
-         known="step 19 (t = 399.824 ms): the newton iteration did not converge"),
+         note="the issue's 1000 E is the default already; stopped at step 19 (the first "
+         "crack jump) until the snap-back trace", extra=_crack_grew),
     Case("DCB brittle interface sigma_c = 1 MPa", "cdbbm", "dcb",
          {**COARSE_DCB, "cohesive.sigma_c": 1.0}),
     Case("DCB rigid interface sigma_c = 1000 MPa", "cdbbm", "dcb",
