@@ -7,7 +7,7 @@
 #   make stability  the whole stability suite (tests/stability, slow cases too) and its
 #                   table case x method (report/stability.md)
 #   make benchmark  wall time of the default DCB and its split (prints figures)
-#   make benchmark-mmb  the MMB of issue #4 against beam theory (~20 min; prints figures)
+#   make benchmark-mmb  the MMB of issue #4 against beam theory (~13 min; prints figures)
 #   make lint       ruff + mypy
 SHELL := /bin/bash
 VENV ?= .venv

@@ -4,7 +4,7 @@
 Issue #4's MMB figure (the peak and the propagation branch within 8 %) needs a short
 process zone and a law that does not drop loaded springs (docs/contact.md). The default
 here is the measured case: the coupled law, σc = τc = 220 MPa, dx = 0.125 mm, 300 steps
-(about 18 minutes on one core of the shared machine). Any ``--set`` is applied on top.
+(754 s wall, 701 s CPU measured, the other core busy). Any ``--set`` is applied on top.
 
 Prints figures; it asserts nothing. Run:
 ``.venv/bin/python benchmarks/mmb.py [--out DIR] [--set KEY=VALUE ...]``.
