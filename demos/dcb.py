@@ -64,7 +64,8 @@ model = CDBBMModel(scene)
 result = model.run(out)
 s = result.summary
 say(f"{s['sub_blocks']} sub-blocks, terms: {', '.join(s['terms'])}")
-say(f"{s['steps']} steps, {s['nonlinear_iterations']} Newton/secant iterations, "
+say(f"{s['steps']} steps, {s['nonlinear_iterations']} nonlinear iterations "
+    f"({s.get('snap_back_traces', 0)} local snap-backs traced), "
     f"{s['factorizations']} factorizations, {s['wall_time_s']:.1f} s")
 say(f"crack length {s['crack_length']:.2f} mm, largest energy-balance residual "
     f"{100 * s['max_energy_residual']:.2f} % of the work")

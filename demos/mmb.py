@@ -31,6 +31,9 @@
 # fracture mechanics long before the crack moves and the peak stays ~25 % below the
 # beam-theory value; `STRENGTHS` below uses σc = 50, τc = 100 MPa, where the process
 # zone is short enough for the comparison to be meaningful. Set it to `{}` for the paper's.
+# The paper's law removes a spring while it still carries much of its strength, so the
+# branch is a sawtooth; `{"cohesive.mixed_mode": "coupled", "cohesive.sigma_c": 220.0,
+# "cohesive.tau_c": 220.0}` gives the smooth branch of docs/contact.md (about 12 s here).
 # ```
 
 # +
