@@ -217,7 +217,9 @@ def test_dynamic_cantilever_resumes_velocities_identically(tmp_path):
 
 def test_fem_run_interrupted_keeps_its_rows(tmp_path):
     """The FE reference too: SIGINT leaves status "interrupted" and the rows so far."""
-    fem = ["--method", "fem", "--set", "fem.steps=60"]
+    # 240 nominal steps (~180 taken, ~3 s of stepping): with 60 a quiet machine finished
+    # the run before the signal sent at step 10 arrived and the test skipped itself
+    fem = ["--method", "fem", "--set", "fem.steps=240"]
     ref = tmp_path / "ref"
     subprocess.run(_cmd(*fem, "--out", str(ref), "--quiet"), check=True, capture_output=True,
                    timeout=300)
