@@ -219,7 +219,10 @@ class FEMModel:
         t_out = 0.0
         step = 0
         error: Exception | None = None
-        previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
+        # both signals explicitly (as the CDBBM does): a run started in the background
+        # inherits SIGINT ignored, and Python then raises no KeyboardInterrupt for it
+        previous = {sig: signal.signal(sig, _raise_interrupt)
+                    for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             while True:
                 if step >= max_steps:
@@ -329,7 +332,8 @@ class FEMModel:
             status, detail, error = "error", f"{type(err).__name__}: {err}", err
             step = len(history)
         finally:
-            signal.signal(signal.SIGTERM, previous_sigterm)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
         if history and step % cfg.every != 0:
             writer.append(history[-1])  # always keep the last accepted step
         writer.close()

@@ -217,8 +217,7 @@ def test_dynamic_cantilever_resumes_velocities_identically(tmp_path):
 
 def test_fem_run_interrupted_keeps_its_rows(tmp_path):
     """The FE reference too: SIGINT leaves status "interrupted" and the rows so far."""
-    # 240 nominal steps (~180 taken, ~3 s of stepping): with 60 a quiet machine finished
-    # the run before the signal sent at step 10 arrived and the test skipped itself
+    # 240 nominal steps (~180 taken, ~3 s of stepping after the signal at step 10)
     fem = ["--method", "fem", "--set", "fem.steps=240"]
     ref = tmp_path / "ref"
     subprocess.run(_cmd(*fem, "--out", str(ref), "--quiet"), check=True, capture_output=True,
@@ -228,8 +227,10 @@ def test_fem_run_interrupted_keeps_its_rows(tmp_path):
     code, _, err = _interrupt_after([*fem, "--out", str(out)], 10, signal.SIGINT,
                                     pattern="step {step:4d} [")
     summary = json.loads((out / "summary.json").read_text())
-    if summary["status"] == "completed":  # finished before the signal arrived
-        pytest.skip("the FE run completed before SIGINT arrived")
+    # a run launched from a background shell inherits SIGINT ignored: the FE model must
+    # install its own handler (it relied on Python's KeyboardInterrupt, and this test
+    # skipped itself as 'completed before SIGINT arrived' under a backgrounded `make test`)
+    assert summary["status"] != "completed", "the FE run ignored SIGINT"
     assert code == 1, err
     assert summary["status"] == "interrupted"
     _, rows = _rows(out / "history.csv")
