@@ -227,17 +227,16 @@ class QuasiStaticCrackStepper(SnapBackTracing):
             ok, its = False, 0
             if self.method == "newton":
                 ok, its = self._attempt_newton(t_new, base, reference, A, solver, b, x)
-                if not ok:  # the contact states stay as last decided
-                    coh.restore_committed(start)
-                    self._restore(x)
                 if not ok and self.trace_snap_backs:  # a local snap-back: follow it
+                    coh.restore_committed(start)  # the contact states stay as decided
+                    self._restore(x)
                     ok, more = self._trace_snap_back(
                         self._t_committed, t_new, base, reference, A, solver, b, x)
                     its += more
                     self.traced += ok
-                    if not ok:
-                        self._restore(x)
                 if not ok:  # relax into the next stable state
+                    coh.restore_committed(start)
+                    self._restore(x)
                     self.fallbacks += 1
             if not ok:
                 ok, more = self._attempt_secant(

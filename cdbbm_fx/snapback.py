@@ -72,8 +72,8 @@ class SnapBackTracing:
         """Follow the path from the committed state at ``t_start`` to ``t_new``.
 
         ``x`` holds the committed solution. Returns (converged at ``t_new``, iterations).
-        The sub-steps are committed as they converge; on failure the cohesive term goes
-        back to the step's committed state (the caller restores ``x``).
+        The sub-steps are committed as they converge (``commit_substep``); on failure the
+        caller goes back to the step's start (``restore_committed`` and ``x``).
         """
         sys_, coh = self.system, self.cohesive  # type: ignore[attr-defined]
         rate = self._load_rate(t_start, t_new)
@@ -81,8 +81,7 @@ class SnapBackTracing:
             return False, 0
         b_start, b_rate = rate
         saved_x = x.duplicate()
-        committed = coh.save_committed()  # the step's start, to return to on failure
-        t, its, increment, done = t_start, 0, None, False
+        t, its, increment = t_start, 0, None
         slope = np.nan  # dt/dw at the last committed sub-step
         budget = self.trace_iterations * self.max_iterations  # type: ignore[attr-defined]
         try:
@@ -113,14 +112,7 @@ class SnapBackTracing:
                     # in w it is t + rise·w*/2 at w* = increment·rise/(rise − fall); if
                     # it may reach the target, the path may have crossed it twice
                     peak = max(t_try, t + 0.5 * rise * increment * rise / (rise - fall))
-                if not ok:
-                    coh.reset_trial()
-                    saved_x.copy(x)
-                    increment *= 0.5
-                    if increment < self.min_increment:
-                        return False, its
-                    continue
-                if peak >= t_new:  # the path crossed the target, rising
+                if ok and peak >= t_new:  # the path crossed the target, rising
                     coh.reset_trial()
                     saved_x.copy(x)
                     done, n = self._attempt_newton(  # type: ignore[attr-defined]
@@ -128,7 +120,9 @@ class SnapBackTracing:
                     its += n
                     if done:
                         return True, its
-                    coh.reset_trial()  # approach the target closer from below
+                    ok = False  # approach the target closer from below
+                if not ok:
+                    coh.reset_trial()
                     saved_x.copy(x)
                     increment *= 0.5
                     if increment < self.min_increment:
@@ -140,8 +134,6 @@ class SnapBackTracing:
                     increment *= 1.5
             return False, its
         finally:
-            if not done:
-                coh.restore_committed(committed)
             for vector in (saved_x, b_start, b_rate):
                 vector.destroy()
             sys_.assemble_rhs(b, t_new)
