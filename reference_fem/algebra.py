@@ -115,6 +115,7 @@ class PairSystem:
         self.work = fem.Function(V)
         self.sol_a = fem.Function(V)
         self.sol_b = fem.Function(V)
+        self.control = fem.Function(V)  # the opening control's functional (control.py)
 
         ksp = PETSc.KSP().create(V.mesh.comm)
         ksp.setOptionsPrefix(prefix)

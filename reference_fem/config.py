@@ -169,7 +169,7 @@ def _law(scene: Scene, dy: float) -> tuple[MixedModeLaw, float]:
         law = MixedModeLaw.from_parameters(
             sigma_c=c.sigma_c, tau_c=c.tau_c, G_Ic=c.G_Ic, G_IIc=c.G_IIc,
             normal_stiffness=kn, shear_stiffness=ks, criterion=criterion,
-            compression_after_failure=True,
+            compression_after_failure=True, coupled=c.mixed_mode == "coupled",
         )
     except ValueError as err:
         raise SceneError(
@@ -186,12 +186,6 @@ def _check_supported(scene: Scene) -> None:
             "supported by the FE reference"
         )
     m, e = scene.mesh, scene.effects
-    if scene.cohesive.mixed_mode != "criterion":
-        raise SceneError(
-            f"cohesive.mixed_mode = {scene.cohesive.mixed_mode!r} is not supported by --method "
-            "fem: the FE path follower needs the full tangent of the coupled law, which the "
-            "interface pairs (normal and shear apart) do not hold; use 'criterion'"
-        )
     if m.type not in ("rect", "triangle"):
         raise SceneError(
             f"mesh.type = {m.type!r} is not supported by --method fem: use 'rect' or "

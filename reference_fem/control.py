@@ -27,6 +27,19 @@ falls back to displacement control (:meth:`PathFollower.cut`): where the respons
 nearly linear but dissipative (a long process zone softening in shear), a small
 dissipation increment is ill-conditioned while a displacement increment is not.
 
+**Opening control** (local arc length, Alfano & Crisfield 2003) prescribes the
+normalised opening of the intact spring nearest to failure
+(:func:`reference_fem.interface.opening_functional`). Where the process zone spans a few
+pairs, every pair failure is a local snap-back: displacement control finds no
+equilibrium near the last one, and dissipation control, whose constraint is singular
+where the response is nearly elastic, predicts a wild step. The opening of the spring
+about to fail grows through both. A step prescribes the fraction
+:data:`OPENING_FRACTION` (cut and grown like the other sizes) of that spring's softening
+range :math:`r_f - 1`. A run switches to it when a step has failed in both other
+controls (:meth:`PathFollower.cut`) and keeps it while an intact spring softens (on the
+MMB with σc = τc = 220 MPa, returning to dissipation control after 10 steps failed
+every time: twice the Newton iterations for the same curve).
+
 Step sizes: nominal :math:`\Delta V = V_{max}/N` and
 :math:`\Delta\tau = G_c B (2L - a_0)/N` (``N = fem.steps``: the energy of a crack advance
 of :math:`(2L - a_0)/N`). A cut halves the size; an easy step (at most
@@ -47,6 +60,7 @@ __all__ = [
     "GROWTH",
     "MAX_JUMP",
     "MIN_FRACTION",
+    "OPENING_FRACTION",
     "SWITCH_FRACTION",
     "ControlMode",
     "PathFollower",
@@ -66,6 +80,8 @@ MIN_FRACTION = 2.0**-20
 #: Accepted steps after a fallback to displacement control before the dissipation
 #: threshold may switch back (a falling load switches back at once).
 COOLDOWN = 10
+#: Nominal opening step, as a fraction of the control spring's softening range r_f - 1.
+OPENING_FRACTION = 0.25
 
 
 class ControlMode(Enum):
@@ -73,6 +89,7 @@ class ControlMode(Enum):
 
     DISPLACEMENT = "displacement"
     DISSIPATION = "dissipation"
+    OPENING = "opening"
 
 
 class PathFollower:
@@ -83,10 +100,12 @@ class PathFollower:
         dV: Nominal displacement step ΔV (mm).
         dtau: Nominal dissipation step Δτ (N·mm).
         v_final: Stop displacement steps exactly at this V (mm), or None.
+        opening: Whether opening control is available (the caller builds its
+            constraints, :meth:`opening_constraint`).
     """
 
     def __init__(self, *, arc_length: bool, dV: float, dtau: float,
-                 v_final: float | None = None) -> None:
+                 v_final: float | None = None, opening: bool = False) -> None:
         if not (dV > 0.0 and dtau > 0.0):
             raise ValueError(f"step sizes must be positive, got dV={dV!r}, dtau={dtau!r}")
         self.arc_length = arc_length
@@ -99,6 +118,26 @@ class PathFollower:
         self.switched_at: int | None = None
         self.switches = 0
         self.cooldown = 0
+        self.opening = bool(opening and arc_length)
+        self.opening_fraction = OPENING_FRACTION
+        self.opening_steps = 0
+
+    def opening_constraint(self, value: float, final: float, functional: object) -> Constraint:
+        """Constraint of an opening step from the control spring's ``value`` and ``final``.
+
+        Args:
+            value: Its normalised opening r at the step start (-).
+            final: Its estimated r at failure (-).
+            functional: The vector c of :func:`reference_fem.interface.opening_functional`.
+        """
+        dr = self.opening_fraction * max(final - 1.0, 1.0)
+        return Constraint(1.0, 0.0, value + dr, "opening", functional)
+
+    def leave_opening(self) -> None:
+        """No intact spring softens (nothing to control): back to dissipation control."""
+        if self.mode is ControlMode.OPENING:
+            self.mode = ControlMode.DISSIPATION
+            self.switches += 1
 
     def constraint(self, V0: float, lam0: float) -> Constraint:
         """Constraint of the next step from the converged ``(V0, lam0)`` (mm, N)."""
@@ -111,7 +150,7 @@ class PathFollower:
 
     def acceptable(self, V0: float, V1: float) -> bool:
         """Whether a converged step is acceptable (no wild jump under dissipation control)."""
-        if self.mode is ControlMode.DISSIPATION:
+        if self.mode is not ControlMode.DISPLACEMENT:
             return abs(V1 - V0) <= MAX_JUMP * self.dV_nominal
         return True
 
@@ -135,6 +174,13 @@ class PathFollower:
             if (self.arc_length and not all_failed and wants
                     and (self.cooldown == 0 or dlam < 0.0)):
                 self._switch(step, dissipated)
+        elif self.mode is ControlMode.OPENING:
+            self.opening_steps += 1
+            if all_failed:
+                self.mode = ControlMode.DISPLACEMENT
+                return
+            if iterations <= EASY_ITERATIONS:
+                self.opening_fraction = min(GROWTH * self.opening_fraction, OPENING_FRACTION)
         else:
             if all_failed:
                 self.mode = ControlMode.DISPLACEMENT
@@ -156,7 +202,9 @@ class PathFollower:
         A displacement step that fails twice switches to dissipation control (once the
         interface dissipates); a dissipation step that fails twice on a rising branch
         (the last step had ΔV > 0 and Δλ > 0) falls back to displacement control for
-        :data:`COOLDOWN` steps, unless the load starts to fall.
+        :data:`COOLDOWN` steps, unless the load starts to fall. A step that has failed
+        four times (twice in each) switches to opening control, where available, for
+        the rest of the crack growth.
 
         Args:
             step: Index of the step being attempted.
@@ -170,6 +218,12 @@ class PathFollower:
             False when the step would fall below :data:`MIN_FRACTION` of its nominal
             size (the path cannot be followed with this control), True otherwise.
         """
+        if (cuts == 4 and self.opening and dissipation_started
+                and self.mode is not ControlMode.OPENING):
+            self.mode = ControlMode.OPENING
+            self.switches += 1
+            self.opening_fraction = OPENING_FRACTION
+            return True
         if cuts == 2 and self.arc_length:
             if self.mode is ControlMode.DISPLACEMENT and dissipation_started:
                 self._switch(step, last_dissipated)
@@ -183,5 +237,8 @@ class PathFollower:
         if self.mode is ControlMode.DISSIPATION:
             self.dtau *= 0.5
             return self.dtau >= MIN_FRACTION * self.dtau_nominal
+        if self.mode is ControlMode.OPENING:
+            self.opening_fraction *= 0.5
+            return self.opening_fraction >= MIN_FRACTION * OPENING_FRACTION
         self.dV *= 0.5
         return self.dV >= MIN_FRACTION * self.dV_nominal

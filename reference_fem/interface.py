@@ -44,10 +44,12 @@ from .mesh import LOWER_BONDED, LOWER_CRACKED, UPPER_BONDED, UPPER_CRACKED, Spli
 __all__ = [
     "InterfaceSprings",
     "NodePairs",
+    "OpeningControl",
     "SpringResponse",
     "compute_tributary_areas",
     "locate_node_pairs",
     "match_by_coordinate",
+    "opening_functional",
 ]
 
 IntArray = npt.NDArray[np.int32]
@@ -202,6 +204,9 @@ class SpringResponse(NamedTuple):
         shear_tangent: Consistent shear stiffness per pair (N/mm), shape ``(n,)``.
         normal_secant: Secant normal stiffness per pair (N/mm), shape ``(n,)``.
         shear_secant: Secant shear stiffness per pair (N/mm), shape ``(n,)``.
+        normal_shear_tangent: ∂f_n/∂δ_s per pair (N/mm), shape ``(n,)``; nonzero only
+            for the coupled law while a spring softens.
+        shear_normal_tangent: ∂f_s/∂δ_n per pair (N/mm), shape ``(n,)``.
         trial: Trial history of the cohesive springs.
         cohesive: Response of the cohesive springs (per area).
         loading: Cohesive springs loading on a softening branch (tangent ≠ secant).
@@ -215,6 +220,8 @@ class SpringResponse(NamedTuple):
     shear_tangent: FloatArray
     normal_secant: FloatArray
     shear_secant: FloatArray
+    normal_shear_tangent: FloatArray
+    shear_normal_tangent: FloatArray
     trial: CohesiveState
     cohesive: CohesiveResponse
     loading: npt.NDArray[np.bool_]
@@ -242,9 +249,17 @@ class InterfaceSprings:
         self._dofs = (lx, ly, ux, uy)
         # Force entries: [upper y, lower y, upper x, lower x] per pair.
         self.force_index = np.concatenate([uy, ly, ux, lx]).astype(np.int32)
-        # Stiffness entries: 2×2 blocks [[k, -k], [-k, k]] on (lower, upper), y then x.
-        self.rows = np.concatenate([ly, ly, uy, uy, lx, lx, ux, ux]).astype(np.int32)
-        self.cols = np.concatenate([ly, uy, ly, uy, lx, ux, lx, ux]).astype(np.int32)
+        # Stiffness entries: 2×2 blocks [[k, -k], [-k, k]] on (lower, upper), y then x;
+        # the coupled law's cross terms (normal force per shear opening and back) add the
+        # same blocks between the y and x DOFs. The pair's node blocks (block size 2) are in
+        # the sparsity pattern either way (algebra.create_pair_matrix).
+        rows = [ly, ly, uy, uy, lx, lx, ux, ux]
+        cols = [ly, uy, ly, uy, lx, ux, lx, ux]
+        if law.coupled:
+            rows += [ly, ly, uy, uy, lx, lx, ux, ux]
+            cols += [lx, ux, lx, ux, ly, uy, ly, uy]
+        self.rows = np.concatenate(rows).astype(np.int32)
+        self.cols = np.concatenate(cols).astype(np.int32)
 
     @property
     def size(self) -> int:
@@ -286,12 +301,17 @@ class InterfaceSprings:
             resp.shear_tangent != resp.shear_secant)
         fn, fs = np.zeros(n), np.zeros(n)
         kn_t, ks_t, kn_s, ks_s = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        kns_t, ksn_t = np.zeros(n), np.zeros(n)
         fn[c] = area[c] * resp.normal_traction
         fs[c] = area[c] * resp.shear_traction
         kn_t[c] = area[c] * resp.normal_tangent
         ks_t[c] = area[c] * resp.shear_tangent
         kn_s[c] = area[c] * resp.normal_secant
         ks_s[c] = area[c] * resp.shear_secant
+        if resp.normal_shear_tangent is not None:
+            kns_t[c] = area[c] * resp.normal_shear_tangent
+        if resp.shear_normal_tangent is not None:
+            ksn_t[c] = area[c] * resp.shear_normal_tangent
         energy = 0.5 * float(np.sum(area[c] * (resp.normal_traction * dn[c]
                                               + resp.shear_traction * ds[c])))
         # Pre-cracked area: frictionless compressive penalty only.
@@ -311,6 +331,8 @@ class InterfaceSprings:
             shear_tangent=ks_t,
             normal_secant=kn_s,
             shear_secant=ks_s,
+            normal_shear_tangent=kns_t,
+            shear_normal_tangent=ksn_t,
             trial=trial,
             cohesive=resp,
             loading=loading,
@@ -333,11 +355,19 @@ class InterfaceSprings:
             shear: Same for the shear stiffness.
 
         Returns:
-            The values.
+            The values; with the coupled law, ``(16 n,)`` with the cross terms, which are
+            the consistent ones when neither stiffness is replaced and zero otherwise (a
+            secant or chord operator is diagonal per pair).
         """
         kn = resp.normal_tangent if normal is None else normal
         ks = resp.shear_tangent if shear is None else shear
-        return np.concatenate([kn, -kn, -kn, kn, ks, -ks, -ks, ks])
+        parts = [kn, -kn, -kn, kn, ks, -ks, -ks, ks]
+        if self.law.coupled:
+            consistent = normal is None and shear is None
+            kns = resp.normal_shear_tangent if consistent else np.zeros_like(kn)
+            ksn = resp.shear_normal_tangent if consistent else np.zeros_like(ks)
+            parts += [kns, -kns, -kns, kns, ksn, -ksn, -ksn, ksn]
+        return np.concatenate(parts)
 
     def pair_mask(self, cohesive_mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
         """Lift a mask over cohesive springs to a mask over all pairs."""
@@ -358,3 +388,95 @@ class InterfaceSprings:
     def failed_count(self, state: CohesiveState) -> int:
         """Number of failed cohesive springs on this rank."""
         return int(np.count_nonzero(state.failed))
+
+
+class OpeningControl(NamedTuple):
+    r"""The opening that an opening-controlled step prescribes (:func:`opening_functional`).
+
+    Attributes:
+        functional: The vector :math:`c` with :math:`c^T u` the control spring's
+            normalised opening along its direction at the step start (dolfinx Function).
+        value: :math:`c^T u` at the step start (-): the equivalent opening
+            :math:`r = \sqrt{x_n^2 + x_s^2}`, :math:`x = \delta/\delta_0` per mode.
+        final: Estimated :math:`r` at failure along that direction (-), from the pure-mode
+            ratios :math:`\rho = \delta_f/\delta_0`:
+            :math:`r_f = ((m_n/\rho_n)^2 + (m_s/\rho_s)^2)^{-1/2}`.
+        x: Position of the control spring along the crack plane (mm).
+    """
+
+    functional: Any
+    value: float
+    final: float
+    x: float
+
+
+def opening_functional(
+    springs: InterfaceSprings, u: Any, state: CohesiveState, out: Any
+) -> OpeningControl | None:
+    r"""The opening of the intact spring nearest to failure, as a linear functional of u.
+
+    Local arc-length control (Alfano & Crisfield 2003): where a short process zone
+    makes the load–displacement path snap back at every spring failure, the opening of
+    the spring about to fail still grows monotonically and can be prescribed instead of
+    a load-point quantity. The spring is the intact cohesive spring with the largest
+    criterion value (the coupled law's damage) at ``u``, over all ranks; with the
+    normalised openings :math:`x_n = \langle\delta_n
+    angle/\delta_{n0}`,
+    :math:`x_s = |\delta_s|/\delta_{s0}`, their direction :math:`m = (x_n, x_s)/r` and
+    :math:`\sigma = \mathrm{sign}\,\delta_s`, the functional is
+    :math:`c^T u = m_n\delta_n/\delta_{n0} + \sigma m_s\delta_s/\delta_{s0}`, which is
+    :math:`r` at the start and grows with it along that direction.
+
+    Collective.
+
+    Args:
+        springs: The springs on this rank.
+        u: Displacement Function at the step start (ghosts up to date).
+        state: Converged cohesive history at ``u``.
+        out: Function to hold :math:`c` (overwritten).
+
+    Returns:
+        The control, or None when no intact spring has started to soften anywhere.
+    """
+    from dolfinx import la
+
+    comm = out.function_space.mesh.comm
+    resp = springs.evaluate(u.x.array, state)
+    progress = np.where(state.failed, -1.0, resp.cohesive.criterion_value)
+    local = (-1.0, 0.0, comm.rank)
+    if progress.size and float(progress.max()) > 0.0:
+        k = int(np.argmax(progress))
+        local = (float(progress[k]), float(springs.pairs.x[springs.cohesive[k]]), comm.rank)
+    best = comm.allreduce(local, op=_max_op())
+    if best[0] <= 0.0:
+        return None
+    out.x.array[:] = 0.0
+    law = springs.law
+    d0n, d0s = law.normal.onset_opening, law.shear.onset_opening
+    info = np.zeros(3)
+    if comm.rank == best[2]:
+        k = int(np.argmax(progress))
+        pair = int(springs.cohesive[k])
+        dn, ds = springs.openings(u.x.array)
+        xn, xs = max(float(dn[pair]), 0.0) / d0n, abs(float(ds[pair])) / d0s
+        r = float(np.hypot(xn, xs))
+        mn, ms = (xn / r, xs / r) if r > 0.0 else (1.0, 0.0)
+        sign = 1.0 if ds[pair] >= 0.0 else -1.0
+        lx, ly, ux, uy = (int(d[pair]) for d in springs._dofs)
+        out.x.array[uy] += mn / d0n
+        out.x.array[ly] -= mn / d0n
+        out.x.array[ux] += sign * ms / d0s
+        out.x.array[lx] -= sign * ms / d0s
+        rho_n = law.normal.final_opening / d0n
+        rho_s = law.shear.final_opening / d0s
+        info[:] = (r, float(np.hypot(mn / rho_n, ms / rho_s)) ** -1, best[1])
+    out.x.scatter_reverse(la.InsertMode.add)
+    out.x.scatter_forward()
+    r, r_final, x = comm.allreduce(info)
+    return OpeningControl(out, float(r), float(r_final), float(x))
+
+
+def _max_op() -> Any:
+    from mpi4py import MPI
+
+    return MPI.MAX

@@ -37,7 +37,8 @@ from cdbbm_fx.laws import CohesiveState
 from cdbbm_fx.scene import Scene
 
 from .config import Control, FEMConfig, create_fem_config
-from .control import PathFollower
+from .control import ControlMode, PathFollower
+from .interface import opening_functional
 from .newton import Constraint, StepOutcome, solve_step
 from .problem import FEMProblem, create_problem
 
@@ -198,6 +199,7 @@ class FEMModel:
             dV=v_per_delta * cfg.max_delta / cfg.steps,
             dtau=cfg.arc_length_energy,
             v_final=None if loading.lever else cfg.max_delta,
+            opening=True,
         )
         uh = pb.uh
         fields = None
@@ -209,8 +211,8 @@ class FEMModel:
         work = 0.0
         history: list[dict[str, float]] = []
         totals = {"newton_iterations": 0, "cuts": 0, "arc_length_steps": 0,
-                  "displacement_steps": 0, "secant_fallbacks": 0, "line_searches": 0,
-                  "rejected_jumps": 0}
+                  "displacement_steps": 0, "opening_steps": 0, "secant_fallbacks": 0,
+                  "line_searches": 0, "rejected_jumps": 0}
         peak = {"load": 0.0, "delta": 0.0, "step": 0}
         last_dissipated = last_dV = last_dlam = 0.0
         dissipation = 0.0
@@ -234,8 +236,8 @@ class FEMModel:
                 too_small = False
                 outcome: StepOutcome | None = None
                 while True:
-                    constraint = follower.constraint(point.V, point.lam)
                     uh.x.array[:] = point.u
+                    constraint = self._constraint(follower, pb, point)
                     outcome = solve_step(
                         system, uh, point.lam, point.state, constraint,
                         max_iterations=cfg.max_iterations, tolerance=cfg.tolerance,
@@ -273,8 +275,9 @@ class FEMModel:
                 assert outcome is not None
                 totals["secant_fallbacks"] += int(outcome.secant)
                 totals["line_searches"] += outcome.line_searches
-                totals["arc_length_steps" if constraint.kind == "dissipation"
-                       else "displacement_steps"] += 1
+                totals["displacement_steps" if constraint.kind == "displacement"
+                       else "arc_length_steps"] += 1
+                totals["opening_steps"] += int(constraint.kind == "opening")
                 lam1 = outcome.lam
                 state1 = outcome.response.trial
                 dissipated_step = 0.5 * (point.lam * V1 - point.V * lam1)
@@ -298,7 +301,7 @@ class FEMModel:
                     "dissipated_energy": dissipation,
                     "newton_iterations": iterations,
                     "cuts": cuts,
-                    "arc_length": int(constraint.kind == "dissipation"),
+                    "arc_length": int(constraint.kind != "displacement"),
                     "failed_pairs": failed,
                 }
                 if loading.lever:
@@ -348,6 +351,17 @@ class FEMModel:
         if error is not None:
             raise error
         return FEMResult(summary=summary, history=history)
+
+    @staticmethod
+    def _constraint(follower: PathFollower, pb: FEMProblem, point: _Path) -> Constraint:
+        """The constraint of the next attempt from ``point`` (``pb.uh`` holds its u)."""
+        if follower.mode is ControlMode.OPENING:
+            control = opening_functional(pb.springs, pb.uh, point.state, pb.system.control)
+            if control is not None:
+                return follower.opening_constraint(control.value, control.final,
+                                                   control.functional)
+            follower.leave_opening()
+        return follower.constraint(point.V, point.lam)
 
     # ------------------------------------------------------------------ summary
     def _summary(self, pb: FEMProblem, probe: dict[str, float],
@@ -411,7 +425,8 @@ class FEMModel:
                      "dx": float(np.max(np.diff(cfg.x_lines))), "dy": cfg.row_height},
             "control": {"requested": cfg.control.value,
                         "used": ("displacement+dissipation" if follower.switched_at
-                                 else "displacement"),
+                                 else "displacement")
+                                + ("+opening" if totals["opening_steps"] else ""),
                         "switched_at_step": follower.switched_at,
                         "switches": follower.switches},
             "initial_compliance": probe["compliance"],

@@ -6,12 +6,14 @@ Unknowns: the displacement :math:`u` and the generalized force :math:`\lambda`. 
 .. math::
 
     r(u, \lambda) = K_b u + f_s(u) - \lambda \hat f = 0, \qquad
-    g(u, \lambda) = \alpha\, \hat f^T u + \beta \lambda - \gamma = 0,
+    g(u, \lambda) = \alpha\, c^T u + \beta \lambda - \gamma = 0,
 
-with :math:`f_s` the spring forces and :math:`(\alpha, \beta, \gamma)` set by the load
-control (:mod:`reference_fem.control`). Each iteration solves the bordered system by two
-solves with the same factorization, :math:`K a = \hat f` and :math:`K b = r`:
-:math:`\Delta\lambda = (-g + \alpha \hat f^T b)/(\alpha \hat f^T a + \beta)`,
+with :math:`f_s` the spring forces, :math:`(\alpha, \beta, \gamma)` set by the load
+control (:mod:`reference_fem.control`) and :math:`c` the load pattern :math:`\hat f`
+(displacement and dissipation control) or one spring's opening (opening control). Each
+iteration solves the bordered system by two solves with the same factorization,
+:math:`K a = \hat f` and :math:`K b = r`:
+:math:`\Delta\lambda = (-g + \alpha c^T b)/(\alpha c^T a + \beta)`,
 :math:`\Delta u = -b + \Delta\lambda\, a`.
 
 Robustness:
@@ -142,23 +144,29 @@ def latch_failures(state: CohesiveState, trial: CohesiveState,
         kappa_normal=pick("kappa_normal"), kappa_shear=pick("kappa_shear"),
         failed=state.failed | nf, failure_energy=pick("failure_energy"),
         normal_opening=pick("normal_opening"), shear_opening=pick("shear_opening"),
+        damage=pick("damage"), dissipated=pick("dissipated"),
     )
 
 
 class Constraint(NamedTuple):
-    r"""Linear step constraint :math:`\\alpha V(u) + \\beta\\lambda = \\gamma`.
+    r"""Linear step constraint :math:`\alpha\, c^T u + \beta\lambda = \gamma`.
 
     Attributes:
-        alpha: Coefficient of the generalized displacement ``V = f̂ᵀu`` (N or -).
+        alpha: Coefficient of :math:`c^T u` (N or -).
         beta: Coefficient of the generalized force λ (mm or -).
-        gamma: Right-hand side (mm, N or N·mm).
-        kind: ``"displacement"``, ``"dissipation"`` or ``"force"``.
+        gamma: Right-hand side (mm, N, N·mm or -).
+        kind: ``"displacement"``, ``"dissipation"``, ``"opening"`` or ``"force"``.
+        functional: The vector :math:`c` (a dolfinx Function, owned values valid), or
+            None for the load pattern :math:`\hat f` (then :math:`c^T u = V`). The
+            opening control (:func:`reference_fem.interface.opening_functional`) measures
+            one spring's normalised opening.
     """
 
     alpha: float
     beta: float
     gamma: float
     kind: str
+    functional: Any = None
 
 
 class StepOutcome(NamedTuple):
@@ -220,7 +228,9 @@ def solve_step(
         The outcome.
     """
     springs = system.springs
-    alpha, beta, gamma, _ = constraint
+    alpha, beta, gamma = constraint.alpha, constraint.beta, constraint.gamma
+    c_vec = (system.fhat if constraint.functional is None
+             else constraint.functional).x.petsc_vec
     resp = system.evaluate(u, state)
     r, rn = system.residual(u, lam, resp)
     n = springs.size
@@ -235,7 +245,7 @@ def solve_step(
     a, b = system.sol_a, system.sol_b
     reason = "maximum iterations"
     for it in range(max_iterations + 1):
-        V = system.generalized_displacement(u)
+        V = float(c_vec.dot(u.x.petsc_vec))
         g = alpha * V + beta * lam - gamma
         f_ref = max(abs(lam) * system.fhat_norm, force_floor)
         # The initial mismatch g0 (the increment asked for) is the scale of g; the terms
@@ -271,8 +281,8 @@ def solve_step(
                 break
             secant_all = True
             continue
-        fa = float(system.fhat.x.petsc_vec.dot(a.x.petsc_vec))
-        fb = float(system.fhat.x.petsc_vec.dot(b.x.petsc_vec))
+        fa = float(c_vec.dot(a.x.petsc_vec))
+        fb = float(c_vec.dot(b.x.petsc_vec))
         denom = alpha * fa + beta
         if denom == 0.0 or not np.isfinite(denom):
             reason = "singular constraint"

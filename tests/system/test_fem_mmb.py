@@ -70,6 +70,38 @@ def test_lever_load_and_displacement_are_work_conjugate(coarse):
     assert np.all(np.abs(work - stored - dissipated) <= bound + 1e-9 * work.max())
 
 
+#: A short process zone (≈ 1.5 mm, a few pairs on COARSE) with the coupled law, whose
+#: tractions fall to zero at failure: every pair failure is a local snap-back.
+COUPLED = {"cohesive.mixed_mode": "coupled", "cohesive.sigma_c": 220.0,
+           "cohesive.tau_c": 220.0}
+
+
+@pytest.fixture(scope="module")
+def coupled_coarse():
+    scene = create_scene("mmb", {**COARSE, **COUPLED})
+    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+
+
+@pytest.mark.mpi
+def test_short_process_zone_is_followed_through_every_pair_failure(coupled_coarse):
+    # displacement and dissipation control both fail at the first pair failure here
+    # (measured before opening control: status failed at step 25, 18 cuts); the opening
+    # of the spring nearest to failure carries the path on
+    scene, result = coupled_coarse
+    s = result.summary
+    assert s["status"] == "completed", s["status_detail"]
+    assert s["opening_steps"] > 0 and s["control"]["used"].endswith("+opening")
+    assert s["arc_length_steps"] >= s["opening_steps"]
+    assert result.history[-1]["crack_length"] > scene.geometry.a0 + 4.0
+    work, stored, dissipated, load, lever = _arrays(
+        result, "external_work", "elastic_energy", "dissipated_energy", "load",
+        "lever_displacement")
+    bound = np.cumsum(0.5 * np.abs(np.diff(np.r_[0.0, load]) * np.diff(np.r_[0.0, lever])))
+    assert np.all(np.abs(work - stored - dissipated) <= bound + 1e-9 * work.max())
+    # the coupled law dissipates as it damages: D never decreases
+    assert np.all(np.diff(dissipated) >= -1e-12 * dissipated.max())
+
+
 @pytest.mark.slow
 @pytest.mark.xfail(reason="σc = τc = 7 MPa: the ligament softens in shear before the LEFM "
                    "peak; measured FE loads stay below 70 N up to Δ = 3 mm (LEFM peak 88 N)",

@@ -68,7 +68,6 @@ def test_triangle_elements_and_mid_span_line():
         # sigma_c^2 >= 2 K0 G_c: no softening branch with K0 = E/dy
         ("dcb", {"fem.interface_stiffness": 100.0}, "fem.interface_stiffness"),
         ("dcb", {"mesh.dx": 10.0}, "mesh.dx"),
-        ("mmb", {"cohesive.mixed_mode": "coupled"}, "cohesive.mixed_mode"),
     ],
 )
 def test_bad_input_fails_before_any_mesh(case, overrides, needle):

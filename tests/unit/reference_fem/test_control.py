@@ -7,6 +7,7 @@ import pytest
 from cdbbm_fx.laws import CohesiveState
 from reference_fem.control import (
     COOLDOWN,
+    OPENING_FRACTION,
     SWITCH_FRACTION,
     ControlMode,
     PathFollower,
@@ -94,3 +95,53 @@ def test_latch_failures_freezes_history_and_energy():
     assert out.failure_energy.tolist() == [0.7, 0.0]
     with pytest.raises(ValueError):
         PathFollower(arc_length=True, dV=0.0, dtau=1.0)
+
+
+def test_a_step_failing_in_both_controls_switches_to_opening_control():
+    f = make(opening=True)
+    for cuts in (1, 2, 3):  # displacement twice, then dissipation (halved)
+        assert f.cut(step=5, cuts=cuts, dissipation_started=True, last_dissipated=0.1)
+    assert f.mode is ControlMode.DISSIPATION
+    assert f.cut(step=5, cuts=4, dissipation_started=True, last_dissipated=0.1)
+    assert f.mode is ControlMode.OPENING
+    c = f.opening_constraint(3.0, 11.0, "c")
+    # the fraction of the softening range r_f - 1 on top of the start value
+    assert (c.alpha, c.beta, c.kind, c.functional) == (1.0, 0.0, "opening", "c")
+    assert c.gamma == pytest.approx(3.0 + OPENING_FRACTION * 10.0)
+    assert f.cut(step=5, cuts=5, dissipation_started=True, last_dissipated=0.1)
+    assert f.opening_fraction == pytest.approx(0.5 * OPENING_FRACTION)
+    assert not f.acceptable(0.0, 1.0)  # the jump guard holds in opening control too
+    for k in range(3 * COOLDOWN):  # kept while springs soften
+        f.accepted(step=6 + k, dissipated=0.2, iterations=2, all_failed=False)
+        assert f.mode is ControlMode.OPENING
+    assert f.opening_fraction == pytest.approx(OPENING_FRACTION)  # grown back, capped
+    assert f.opening_steps == 3 * COOLDOWN
+    f.accepted(step=50, dissipated=0.2, iterations=2, all_failed=True)
+    assert f.mode is ControlMode.DISPLACEMENT
+
+
+def test_opening_control_needs_arc_length_and_a_softening_spring():
+    f = make(opening=True, arc_length=False)
+    for cuts in (1, 2, 3, 4):
+        f.cut(step=5, cuts=cuts, dissipation_started=True, last_dissipated=0.1)
+    assert f.mode is ControlMode.DISPLACEMENT
+    g = make(opening=True)
+    g.mode = ControlMode.OPENING
+    g.leave_opening()  # no intact spring softens: nothing to control
+    assert g.mode is ControlMode.DISSIPATION
+    h = make()  # not offered by the caller
+    for cuts in (1, 2, 3, 4):
+        h.cut(step=5, cuts=cuts, dissipation_started=True, last_dissipated=0.1)
+    assert h.mode is ControlMode.DISSIPATION
+
+
+def test_latch_failures_keeps_the_coupled_damage_history():
+    # the springs that do not fail keep the step's start damage and dissipation
+    state = CohesiveState(np.array([0.1, 0.2]), np.zeros(2), np.array([False, False]),
+                          damage=np.array([0.3, 0.6]), dissipated=np.array([0.01, 0.02]))
+    trial = CohesiveState(np.array([0.3, 0.25]), np.zeros(2), np.array([True, False]),
+                          np.array([0.5, 0.0]), damage=np.array([1.0, 0.7]),
+                          dissipated=np.array([0.5, 0.03]))
+    out = latch_failures(state, trial, np.array([True, False]))
+    assert out.damage.tolist() == [1.0, 0.6]
+    assert out.dissipated.tolist() == [0.5, 0.02]

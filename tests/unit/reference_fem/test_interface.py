@@ -111,9 +111,14 @@ def test_pattern_holds_the_pair_couplings():
 
 
 @pytest.mark.mpi
-@pytest.mark.parametrize(("case", "element"), [("dcb", "Q2"), ("mmb", "P2"), ("enf", "Q1")])
-def test_consistent_tangent_matches_central_differences(case, element):
-    pb = small_problem(element, case)
+@pytest.mark.parametrize(("case", "element", "law_kind"), [
+    ("dcb", "Q2", "criterion"), ("mmb", "P2", "criterion"), ("enf", "Q1", "criterion"),
+    ("mmb", "Q2", "coupled"), ("dcb", "P2", "coupled"),
+])
+def test_consistent_tangent_matches_central_differences(case, element, law_kind):
+    # the coupled law's tangent is full per pair (normal force per shear opening and
+    # back): its cross entries are in the operator
+    pb = small_problem(element, case, **{"cohesive.mixed_mode": law_kind})
     law = pb.config.law
     springs, system = pb.springs, pb.system
     rng = np.random.default_rng(MPI.COMM_WORLD.rank + 3)
@@ -123,6 +128,11 @@ def test_consistent_tangent_matches_central_differences(case, element):
     ks = rng.uniform(0.0, law.shear.final_opening, n)
     failed = rng.uniform(size=n) < 0.1
     state = CohesiveState(kn, ks, failed, np.zeros(n))
+    if law.coupled:  # damage histories: some springs below their trial damage
+        from cdbbm_fx.laws_coupled import coupled_damage
+
+        d, _, _ = coupled_damage(law, 0.5 * kn, 0.5 * ks)
+        state = CohesiveState(kn, ks, failed, np.zeros(n), damage=np.where(failed, 1.0, d))
     scale = 0.5 * max(law.normal.final_opening, law.shear.final_opening)
     u = pb.uh
     u.x.array[:] = rng.normal(0.0, scale, u.x.array.size)
@@ -130,6 +140,8 @@ def test_consistent_tangent_matches_central_differences(case, element):
     u.x.scatter_forward()
     base = u.x.array.copy()
     resp = system.evaluate(u, state)
+    if law.coupled:
+        assert MPI.COMM_WORLD.allreduce(int(np.count_nonzero(resp.normal_shear_tangent))) > 0
     system.assemble_operator(resp)
     v = system.sol_a
     v.x.array[:] = rng.normal(0.0, 1.0, v.x.array.size)
@@ -192,4 +204,59 @@ def test_mmb_delta_is_the_mouth_opening_and_V_the_lever_displacement():
     V = pb.system.generalized_displacement(pb.uh)
     assert V == pytest.approx((c / L) * uy(0.0, h) - ((c + L) / L) * uy(L, h), rel=1e-12)
     assert pb.loading.lever
+    pb.system.destroy()
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("law_kind", ["criterion", "coupled"])
+def test_opening_functional_measures_the_spring_nearest_to_failure(law_kind):
+    from reference_fem.interface import opening_functional
+
+    pb = small_problem("Q2", "mmb", **{"cohesive.mixed_mode": law_kind})
+    law, springs, u = pb.config.law, pb.springs, pb.uh
+    comm = MPI.COMM_WORLD
+    n = springs.cohesive.size
+    state = springs.initial_state()
+    out = pb.system.control
+    assert opening_functional(springs, u, state, out) is None  # nothing softens at u = 0
+    # mixed-mode openings growing with x on the upper arm: the last spring is the most
+    # damaged one
+    from dolfinx import fem
+
+    from reference_fem.mesh import UPPER_BONDED, UPPER_CRACKED
+
+    tags = pb.split.facet_tags
+    facets = tags.indices[np.isin(tags.values, (UPPER_BONDED, UPPER_CRACKED))]
+    coords = pb.V.tabulate_dof_coordinates()
+    upper = np.zeros(coords.shape[0], dtype=bool)
+    upper[fem.locate_dofs_topological(pb.V, 1, facets)] = True
+    upper |= coords[:, 1] > 1e-12
+    x = coords[:, 0] / pb.config.length
+    arr = u.x.array.reshape(-1, 2)
+    arr[:, 1] = np.where(upper, 3.0 * law.normal.onset_opening * x, 0.0)
+    arr[:, 0] = np.where(upper, -2.0 * law.shear.onset_opening * x, 0.0)
+    u.x.scatter_forward()
+    control = opening_functional(springs, u, state, out)
+    assert control is not None
+    dn, ds = springs.openings(u.x.array)
+    resp = springs.evaluate(u.x.array, state)
+    crit = resp.cohesive.criterion_value
+    k = int(np.argmax(crit)) if n else 0
+    local = (float(crit[k]), float(springs.pairs.x[springs.cohesive[k]])) if n else (-1.0, 0.0)
+    best = comm.allreduce(local, op=MPI.MAX)
+    assert control.x == best[1]
+    xn_all = np.maximum(dn, 0.0) / law.normal.onset_opening
+    xs_all = np.abs(ds) / law.shear.onset_opening
+    here = np.abs(springs.pairs.x - control.x) < 1e-12
+    r_here = np.hypot(xn_all[here], xs_all[here])
+    r = comm.allreduce(float(r_here[0]) if r_here.size else 0.0, op=MPI.MAX)
+    assert control.value == pytest.approx(r, rel=1e-12)
+    # c^T u is that opening, and it is linear: the same at twice the displacement
+    assert out.x.petsc_vec.dot(u.x.petsc_vec) == pytest.approx(r, rel=1e-12)
+    u.x.array[:] *= 2.0
+    assert out.x.petsc_vec.dot(u.x.petsc_vec) == pytest.approx(2.0 * r, rel=1e-12)
+    # failure along the direction lies between the pure-mode ratios
+    rho = sorted([law.normal.final_opening / law.normal.onset_opening,
+                  law.shear.final_opening / law.shear.onset_opening])
+    assert rho[0] <= control.final <= rho[1]
     pb.system.destroy()
