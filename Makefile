@@ -7,7 +7,7 @@
 #   make stability  the whole stability suite (tests/stability, slow cases too) and its
 #                   table case x method (report/stability.md)
 #   make benchmark  wall time of the default DCB and its split (prints figures)
-#   make benchmark-mmb  the MMB of issue #4 against beam theory (~13 min; prints figures)
+#   make benchmark-mmb  the MMB of issue #4 against beam theory, CDBBM and FE (~30 min; prints figures)
 #   make lint       ruff + mypy
 SHELL := /bin/bash
 VENV ?= .venv
@@ -55,7 +55,7 @@ benchmark: venv
 	$(PY) benchmarks/dcb.py
 
 benchmark-mmb: venv
-	$(PY) benchmarks/mmb.py --out out/benchmark-mmb
+	$(PY) benchmarks/mmb.py --method both --out out/benchmark-mmb
 
 lint: venv
 	$(VENV)/bin/ruff check cdbbm_fx reference_fem verification demos tests

@@ -235,16 +235,16 @@ MMB = FractureCase(
         _mmb_variant("tau_c=4", 7.0, 4.0, ("fig24",)),
         _mmb_variant("tau_c=10", 7.0, 10.0, ("fig24",)),
         _mmb_variant("sigma_c=50,tau_c=100", 50.0, 100.0, ("mmb_lefm",), lefm=True),
-        # the coupled law (CDBBM only: the FE reference refuses it) with a short process
-        # zone: the branch without the paper law's bursts (docs/contact.md)
+        # the coupled law with a short process zone: the branch without the paper law's
+        # bursts (docs/contact.md); the FE follows it with opening control
         Variant("sigma_c=tau_c=220,coupled",
                 {**_MMB_BASE, "cohesive.sigma_c": 220.0, "cohesive.tau_c": 220.0,
-                 "cohesive.mixed_mode": "coupled"}, ("mmb_coupled",), methods=("cdbbm",)),
+                 "cohesive.mixed_mode": "coupled"}, ("mmb_coupled",)),
     ),
     figures={"fig23": "MMB, τc = 7 MPa, σc = 4/7/10 MPa (paper Fig. 23)",
              "fig24": "MMB, σc = 7 MPa, τc = 4/7/10 MPa (paper Fig. 24)",
              "mmb_lefm": "MMB, σc = 50, τc = 100 MPa (where LEFM applies)",
-             "mmb_coupled": "MMB, σc = τc = 220 MPa, coupled mixed-mode law (CDBBM only)"},
+             "mmb_coupled": "MMB, σc = τc = 220 MPa, coupled mixed-mode law"},
     resolution={("quick", "cdbbm"): _MMB_QUICK, ("quick", "fem"): _MMB_QUICK,
                 ("full", "cdbbm"): _MMB_FULL, ("full", "fem"): _MMB_FULL},
     theory=_mmb_theory,
