@@ -15,9 +15,10 @@ Choices, documented here and in the report:
   ligament softens before the crack moves and LEFM does not apply. Those runs are compared
   with the analytical curves and between the methods, but pass/fail rests on the methods'
   agreement only. A variant with σc = 50, τc = 100 MPa (zone ≈ 28 mm … 7 mm) is where
-  LEFM applies; it carries the pass/fail against theory and the cost sweep. A CDBBM-only
-  variant with σc = τc = 220 MPa and the coupled law (``cohesive.mixed_mode = coupled``,
-  which the FE reference refuses) shows the branch without the paper law's bursts.
+  LEFM applies; it carries the pass/fail against theory and the cost sweep. A variant
+  with σc = τc = 220 MPa and the coupled law (``cohesive.mixed_mode = coupled``, both
+  methods; the FE follows its pair failures with opening control) shows the branch
+  without the paper law's bursts.
 * **MMB opening**: Δ is the crack-mouth opening at the loaded end (the paper's Eqs. 46–48,
   Eq. 48 corrected); the reference is beam theory with the quadratic criterion (the
   cohesive law's), the linear criterion is drawn beside it. Plain beam theory ignores the
