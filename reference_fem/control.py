@@ -55,6 +55,7 @@ from enum import Enum
 from .newton import Constraint
 
 __all__ = [
+    "BURST_FRACTION",
     "COOLDOWN",
     "EASY_ITERATIONS",
     "GROWTH",
@@ -82,6 +83,8 @@ MIN_FRACTION = 2.0**-20
 COOLDOWN = 10
 #: Nominal opening step, as a fraction of the control spring's softening range r_f - 1.
 OPENING_FRACTION = 0.25
+#: Opening step (fraction of nominal) down to which a jump must persist to be accepted.
+BURST_FRACTION = 2.0**-6
 
 
 class ControlMode(Enum):
@@ -149,7 +152,16 @@ class PathFollower:
         return Constraint(1.0, 0.0, target, "displacement")
 
     def acceptable(self, V0: float, V1: float) -> bool:
-        """Whether a converged step is acceptable (no wild jump under dissipation control)."""
+        """Whether a converged step is acceptable (no wild jump under arc-length control).
+
+        Under opening control a jump that persists down to :data:`BURST_FRACTION` of the
+        nominal opening step is a discontinuity of the path, not a wild step: several
+        springs that fail carrying traction (the paper law's removal by criterion) drop
+        it at once, however small the step. It is accepted.
+        """
+        if self.mode is ControlMode.OPENING and (
+                self.opening_fraction <= BURST_FRACTION * OPENING_FRACTION):
+            return True
         if self.mode is not ControlMode.DISPLACEMENT:
             return abs(V1 - V0) <= MAX_JUMP * self.dV_nominal
         return True

@@ -47,6 +47,8 @@ from cdbbm_fx.scene import SceneError, create_scene
 COARSE_DCB = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 30}
 COARSE_DCB_FEM = {"mesh.dx": 0.5, "mesh.dy": 0.25, "fem.steps": 60}
 COARSE_ENF_FEM = {"mesh.dx": 0.6, "mesh.dy": 0.2, "fem.steps": 60}
+COARSE_MMB_FEM = {"mesh.dx": 0.5, "mesh.dy": 0.25, "fem.steps": 60, "loading.max_delta": 2.0}
+STRONG_MMB = {"cohesive.sigma_c": 220.0, "cohesive.tau_c": 220.0}
 COARSE_BEAM = {"mesh.dx": 0.5, "mesh.dy": 0.25, "effects.inertia": True,
                "solver.dynamic_ratio": 1.0, "solver.t_end": 20.0}
 
@@ -231,6 +233,18 @@ CASES: list[Case] = [
          {**COARSE_DCB_FEM, "mesh.dx": 1.0}),
     Case("ENF default mesh, arc length", "fem", "enf", {}, slow=True),
     Case("DCB default mesh, arc length", "fem", "dcb", {}, slow=True),
+    Case("MMB coupled law sigma_c = tau_c = 220 MPa", "fem", "mmb",
+         {**COARSE_MMB_FEM, **STRONG_MMB, "cohesive.mixed_mode": "coupled"},
+         note="zone ≈ 1.5 mm, a few pairs: every pair failure is a local snap-back; "
+              "carried by opening control (it stopped after 24 steps without it)"),
+    Case("MMB paper law sigma_c = tau_c = 220 MPa", "fem", "mmb",
+         {**COARSE_MMB_FEM, **STRONG_MMB},
+         known="no converged opening step after 12 cuts (stagnation)",
+         note="bursts: pairs fail carrying 40-66 % of their strengths and several go at "
+              "once; on the default mesh the run completes (next row)"),
+    Case("MMB default mesh, paper law sigma_c = tau_c = 220 MPa", "fem", "mmb", STRONG_MMB,
+         slow=True, note="bursts accepted as jumps of the path once they persist down to "
+                         "2^-6 of the opening step"),
     # ---- diagnosis: a run that cannot be made stable stops and says where and why -------
     Case("diagnosis: iteration limits too tight", "cdbbm", "dcb",
          {**COARSE_DCB, "solver.max_iterations": 2, "solver.max_cuts": 1},

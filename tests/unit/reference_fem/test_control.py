@@ -6,6 +6,7 @@ import pytest
 
 from cdbbm_fx.laws import CohesiveState
 from reference_fem.control import (
+    BURST_FRACTION,
     COOLDOWN,
     OPENING_FRACTION,
     SWITCH_FRACTION,
@@ -145,3 +146,15 @@ def test_latch_failures_keeps_the_coupled_damage_history():
     out = latch_failures(state, trial, np.array([True, False]))
     assert out.damage.tolist() == [1.0, 0.6]
     assert out.dissipated.tolist() == [0.5, 0.02]
+
+
+def test_opening_control_accepts_a_jump_that_persists_as_the_step_shrinks():
+    f = make(opening=True)
+    f.mode = ControlMode.OPENING
+    assert not f.acceptable(0.0, 1.0)  # a jump at the nominal step: cut it
+    while f.opening_fraction > BURST_FRACTION * OPENING_FRACTION:
+        assert not f.acceptable(0.0, 1.0)
+        f.cut(step=5, cuts=5, dissipation_started=True, last_dissipated=0.1)
+    assert f.acceptable(0.0, 1.0)  # still there at 2^-6 of the step: a burst
+    f.mode = ControlMode.DISSIPATION  # dissipation control keeps rejecting it
+    assert not f.acceptable(0.0, 1.0)
