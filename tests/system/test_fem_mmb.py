@@ -159,3 +159,34 @@ def test_propagation_branch_mean_within_5_percent(strong):
     assert e["rows"] >= 30
     assert abs(e["mean_load_at_delta"]) <= 0.05, e
     assert result.history[-1]["crack_length"] > scene.geometry.length / 2
+
+
+@pytest.fixture(scope="module")
+def coupled_default():
+    scene = create_scene("mmb", COUPLED)
+    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+
+
+@pytest.mark.slow
+def test_coupled_law_follows_the_corrected_curve(coupled_default):
+    # σc = τc = 220 MPa, coupled law, default mesh: no bursts, a sawtooth of the 0.25 mm
+    # pairs only. Measured: peak -1.4 %, branch +0.1..+4.4 % against the corrected curve
+    scene, result = coupled_default
+    assert result.summary["status"] == "completed", result.summary["status_detail"]
+    e = mmb_branch_errors(scene, result.history, corrected=True)
+    assert abs(e["peak"][2]) <= 0.05, e
+    lo, hi = e["load_at_delta"]
+    assert e["rows"] >= 60 and -0.05 <= lo and hi <= 0.05, e
+    assert result.history[-1]["crack_length"] > scene.geometry.length / 2
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="2D physics and the sawtooth: measured peak -6.3 % and branch "
+                   "-0.8..+6.6 % of the beam-theory curve at the default mesh (dx = 0.125: "
+                   "-6.9 %, +0.2..+5.6 %; the sharp-crack 2D peak is already -4.6 %)",
+                   strict=True)
+def test_coupled_law_within_5_percent_of_the_quadratic_criterion_curve(coupled_default):
+    scene, result = coupled_default
+    e = mmb_branch_errors(scene, result.history)
+    lo, hi = e["load_at_delta"]
+    assert abs(e["peak"][2]) <= 0.05 and -0.05 <= lo and hi <= 0.05, e
