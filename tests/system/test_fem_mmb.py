@@ -17,6 +17,10 @@ Known misses (docs/reference_fem.md, measured):
   curve: the sharp-crack 2D problem is already 4.6 % below it (root rotation raises G_I
   by 15 %), so no strength meets 5 %; it is 1.7 % below the corrected curve. The branch
   follows the curve on average but as a ±18 % sawtooth of mixed-mode failures.
+* With the coupled law at σc = τc = 220 MPa (:data:`COUPLED`, zone ≈ 1.5 mm) the bursts
+  are gone; every pair failure is then a local snap-back, followed by opening control.
+  Default mesh: peak -6.3 %, branch -0.8..+6.6 % of the beam-theory curve (-1.4 %,
+  +0.1..+4.4 % of the corrected one).
 """
 
 from mpi4py import MPI
