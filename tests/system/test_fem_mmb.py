@@ -43,10 +43,15 @@ def _arrays(result, *keys):
     return [np.array([row[k] for row in result.history], dtype=float) for k in keys]
 
 
+def _run(overrides):
+    """``(scene, result)`` of an FE MMB run with ``overrides``, nothing written."""
+    scene = create_scene("mmb", overrides)
+    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+
+
 @pytest.fixture(scope="module")
 def coarse():
-    scene = create_scene("mmb", COARSE)
-    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+    return _run(COARSE)
 
 
 @pytest.mark.mpi
@@ -82,8 +87,7 @@ COUPLED = {"cohesive.mixed_mode": "coupled", "cohesive.sigma_c": 220.0,
 
 @pytest.fixture(scope="module")
 def coupled_coarse():
-    scene = create_scene("mmb", {**COARSE, **COUPLED})
-    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+    return _run({**COARSE, **COUPLED})
 
 
 @pytest.mark.mpi
@@ -122,8 +126,7 @@ def test_default_strengths_peak_within_5_percent_of_the_quadratic_criterion_curv
 
 @pytest.fixture(scope="module")
 def strong():
-    scene = create_scene("mmb", STRONG)
-    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+    return _run(STRONG)
 
 
 @pytest.mark.slow
@@ -167,8 +170,7 @@ def test_propagation_branch_mean_within_5_percent(strong):
 
 @pytest.fixture(scope="module")
 def coupled_default():
-    scene = create_scene("mmb", COUPLED)
-    return scene, FEMModel(scene, MPI.COMM_WORLD).run(None)
+    return _run(COUPLED)
 
 
 @pytest.mark.slow
