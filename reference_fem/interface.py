@@ -420,8 +420,7 @@ def opening_functional(
     the spring about to fail still grows monotonically and can be prescribed instead of
     a load-point quantity. The spring is the intact cohesive spring with the largest
     criterion value (the coupled law's damage) at ``u``, over all ranks; with the
-    normalised openings :math:`x_n = \langle\delta_n
-    angle/\delta_{n0}`,
+    normalised openings :math:`x_n = \langle\delta_n\rangle/\delta_{n0}`,
     :math:`x_s = |\delta_s|/\delta_{s0}`, their direction :math:`m = (x_n, x_s)/r` and
     :math:`\sigma = \mathrm{sign}\,\delta_s`, the functional is
     :math:`c^T u = m_n\delta_n/\delta_{n0} + \sigma m_s\delta_s/\delta_{s0}`, which is
