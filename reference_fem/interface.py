@@ -369,6 +369,10 @@ class InterfaceSprings:
             parts += [kns, -kns, -kns, kns, ksn, -ksn, -ksn, ksn]
         return np.concatenate(parts)
 
+    def pair_dofs(self, pair: int) -> tuple[int, int, int, int]:
+        """Local unrolled DOFs ``(lower x, lower y, upper x, upper y)`` of pair ``pair``."""
+        return tuple(int(d[pair]) for d in self._dofs)  # type: ignore[return-value]
+
     def pair_mask(self, cohesive_mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
         """Lift a mask over cohesive springs to a mask over all pairs."""
         out = np.zeros(self.size, dtype=np.bool_)
@@ -461,7 +465,7 @@ def opening_functional(
         r = float(np.hypot(xn, xs))
         mn, ms = (xn / r, xs / r) if r > 0.0 else (1.0, 0.0)
         sign = 1.0 if ds[pair] >= 0.0 else -1.0
-        lx, ly, ux, uy = (int(d[pair]) for d in springs._dofs)
+        lx, ly, ux, uy = springs.pair_dofs(pair)
         out.x.array[uy] += mn / d0n
         out.x.array[ly] -= mn / d0n
         out.x.array[ux] += sign * ms / d0s
