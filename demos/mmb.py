@@ -34,6 +34,9 @@
 # The paper's law removes a spring while it still carries much of its strength, so the
 # branch is a sawtooth; `{"cohesive.mixed_mode": "coupled", "cohesive.sigma_c": 220.0,
 # "cohesive.tau_c": 220.0}` gives the smooth branch of docs/contact.md (about 12 s here).
+# The FE reference runs the same scene: `cdbbm run mmb --method fem --set
+# cohesive.mixed_mode=coupled --set cohesive.sigma_c=220 --set cohesive.tau_c=220`
+# (about 80 s on the default mesh; docs/reference_fem.md).
 # ```
 
 # +
