@@ -110,6 +110,23 @@ def test_short_process_zone_is_followed_through_every_pair_failure(coupled_coars
     assert np.all(np.diff(dissipated) >= -1e-12 * dissipated.max())
 
 
+@pytest.mark.mpi
+def test_opening_control_runs_the_same_path_in_parallel(coupled_coarse):
+    # the control spring is chosen over all ranks: the same spring, so the same path
+    comm = MPI.COMM_WORLD
+    if comm.size == 1:
+        pytest.skip("compares a parallel run with a serial one (run under mpiexec -n 2)")
+    scene, result = coupled_coarse
+    par = result.history
+    ser = FEMModel(scene, MPI.COMM_SELF).run(None).history if comm.rank == 0 else None
+    ser = comm.bcast(ser, root=0)
+    assert len(par) == len(ser)
+    for key in ("lever_displacement", "load", "dissipated_energy"):
+        a, b = (np.array([r[key] for r in h]) for h in (par, ser))
+        assert np.max(np.abs(a - b)) <= 1e-6 * np.max(np.abs(b)), key
+    assert [r["failed_pairs"] for r in par] == [r["failed_pairs"] for r in ser]
+
+
 @pytest.mark.slow
 @pytest.mark.xfail(reason="σc = τc = 7 MPa: the ligament softens in shear before the LEFM "
                    "peak; measured FE loads stay below 70 N up to Δ = 3 mm (LEFM peak 88 N)",
