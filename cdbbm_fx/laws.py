@@ -119,6 +119,8 @@ __all__ = [
     "book_failures",
     "dissipated_energy_density",
     "evaluate_cohesive",
+    "failure_progress",
+    "opening_direction",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -881,3 +883,37 @@ def dissipated_energy_density(law: MixedModeLaw, state: CohesiveState) -> FloatA
         return np.asarray(np.where(state.failed, fe, state.dissipated), dtype=np.float64)
     intact = law.normal.dissipated(state.kappa_normal) + law.shear.dissipated(state.kappa_shear)
     return np.asarray(np.where(state.failed, fe, intact), dtype=np.float64)
+
+
+def failure_progress(law: MixedModeLaw, state: CohesiveState) -> FloatArray:
+    """How near each spring is to failure at its own history, −1 where it has failed.
+
+    The criterion value (Eq. 35 for the paper's law, the damage for the coupled law) at
+    the openings ``state`` was evaluated at: 1 at failure, growing monotonically with the
+    opening history. The local arc-length controls of both methods (the CDBBM's snap-back
+    trace and the FE reference's opening control) prescribe the opening of the intact
+    spring with the largest value.
+    """
+    assert state.normal_opening is not None and state.shear_opening is not None
+    response, _ = evaluate_cohesive(law, state.normal_opening, state.shear_opening, state,
+                                    book_failures=False)
+    return np.asarray(np.where(state.failed, -1.0, response.criterion_value),
+                      dtype=np.float64)
+
+
+def opening_direction(
+    law: MixedModeLaw, normal_opening: float, shear_opening: float
+) -> tuple[float, float]:
+    r"""Weights ``(w_n, w_s)`` (1/mm) of a spring's normalised opening along its direction.
+
+    With :math:`x_n = \langle\delta_n\rangle/\delta_{n0}`, :math:`x_s = \delta_s/\delta_{s0}`
+    (openings in units of the onsets) and the direction :math:`e = x/|x|` (mode I for a
+    spring neither open nor sheared), :math:`w = (e_n/\delta_{n0}, e_s/\delta_{s0})`:
+    :math:`w_n\delta_n + w_s\delta_s` is :math:`|x|` at these openings and grows with the
+    opening along that direction, a linear control of a local arc-length method.
+    """
+    dn0, ds0 = law.normal.onset_opening, law.shear.onset_opening
+    xn, xs = max(float(normal_opening), 0.0) / dn0, float(shear_opening) / ds0
+    norm = float(np.hypot(xn, xs))
+    en, es = (xn / norm, xs / norm) if norm > 0.0 else (1.0, 0.0)
+    return en / dn0, es / ds0

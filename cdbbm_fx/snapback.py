@@ -45,6 +45,8 @@ from typing import Any
 
 import numpy as np
 
+from .laws import opening_direction
+
 __all__ = ["SnapBackTracing"]
 
 Functional = Callable[[Any], float]
@@ -169,17 +171,12 @@ class SnapBackTracing:
         best, owner = comm.allreduce((local, comm.rank), op=MPI.MAXLOC)
         if best <= 0.0:
             return None
-        weights = np.zeros(2)
+        weights = (0.0, 0.0)
         k = -1
         if comm.rank == owner:
             k = int(np.argmax(progress))
-            law = coh.law
-            dn0, ds0 = law.normal.onset_opening, law.shear.onset_opening
-            xn = max(float(coh.state.normal_opening[k]), 0.0) / dn0
-            xs = float(coh.state.shear_opening[k]) / ds0
-            norm = np.hypot(xn, xs)
-            en, es = (xn / norm, xs / norm) if norm > 0.0 else (1.0, 0.0)
-            weights = np.array([en / dn0, es / ds0])
+            weights = opening_direction(coh.law, coh.state.normal_opening[k],
+                                        coh.state.shear_opening[k])
 
         def w(vector: Any) -> float:
             from petsc4py import PETSc

@@ -37,6 +37,8 @@ from cdbbm_fx.laws import (
     MixedModeLaw,
     dissipated_energy_density,
     evaluate_cohesive,
+    failure_progress,
+    opening_direction,
 )
 
 from .mesh import LOWER_BONDED, LOWER_CRACKED, UPPER_BONDED, UPPER_CRACKED, SplitMesh
@@ -435,7 +437,7 @@ def opening_functional(
     Args:
         springs: The springs on this rank.
         u: Displacement Function at the step start (ghosts up to date).
-        state: Converged cohesive history at ``u``.
+        state: Converged cohesive history made at ``u`` (its openings are those of u).
         out: Function to hold :math:`c` (overwritten).
 
     Returns:
@@ -444,34 +446,34 @@ def opening_functional(
     from dolfinx import la
 
     comm = out.function_space.mesh.comm
-    resp = springs.evaluate(u.x.array, state)
-    progress = np.where(state.failed, -1.0, resp.cohesive.criterion_value)
+    law = springs.law
+    progress = failure_progress(law, state)  # at the openings of u, where state was made
+    k = int(np.argmax(progress)) if progress.size else -1
     local = (-1.0, 0.0, comm.rank)
-    if progress.size and float(progress.max()) > 0.0:
-        k = int(np.argmax(progress))
+    if k >= 0 and float(progress[k]) > 0.0:
         local = (float(progress[k]), float(springs.pairs.x[springs.cohesive[k]]), comm.rank)
     best = comm.allreduce(local, op=_max_op())
     if best[0] <= 0.0:
         return None
     out.x.array[:] = 0.0
-    law = springs.law
-    d0n, d0s = law.normal.onset_opening, law.shear.onset_opening
     info = np.zeros(3)
     if comm.rank == best[2]:
-        k = int(np.argmax(progress))
         pair = int(springs.cohesive[k])
         dn, ds = springs.openings(u.x.array)
-        xn, xs = max(float(dn[pair]), 0.0) / d0n, abs(float(ds[pair])) / d0s
-        r = float(np.hypot(xn, xs))
-        mn, ms = (xn / r, xs / r) if r > 0.0 else (1.0, 0.0)
-        sign = 1.0 if ds[pair] >= 0.0 else -1.0
+        wn, ws = opening_direction(law, dn[pair], ds[pair])
         lx, ly, ux, uy = springs.pair_dofs(pair)
-        out.x.array[uy] += mn / d0n
-        out.x.array[ly] -= mn / d0n
-        out.x.array[ux] += sign * ms / d0s
-        out.x.array[lx] -= sign * ms / d0s
-        rho_n = law.normal.final_opening / d0n
-        rho_s = law.shear.final_opening / d0s
+        out.x.array[uy] += wn
+        out.x.array[ly] -= wn
+        out.x.array[ux] += ws
+        out.x.array[lx] -= ws
+        # the direction in onset units, m = (w_n δn0, |w_s| δs0), against the pure-mode
+        # ratios ρ = δf/δ0
+        mn = wn * law.normal.onset_opening
+        ms = abs(ws) * law.shear.onset_opening
+        rho_n = law.normal.final_opening / law.normal.onset_opening
+        rho_s = law.shear.final_opening / law.shear.onset_opening
+        r = float(np.hypot(max(float(dn[pair]), 0.0) / law.normal.onset_opening,
+                           float(ds[pair]) / law.shear.onset_opening))  # = cᵀu here
         info[:] = (r, float(np.hypot(mn / rho_n, ms / rho_s)) ** -1, best[1])
     out.x.scatter_reverse(la.InsertMode.add)
     out.x.scatter_forward()

@@ -38,6 +38,7 @@ from ..laws import (
     book_failures,
     dissipated_energy_density,
     evaluate_cohesive,
+    failure_progress,
 )
 from ..springs import (
     SpringSet,
@@ -349,11 +350,7 @@ class CohesiveTerm(SpringTermBase):
         The criterion value (Eq. 35 for the paper's law, the damage for the coupled law):
         1 at failure, growing monotonically with the opening history.
         """
-        st = self.state
-        assert st.normal_opening is not None and st.shear_opening is not None
-        response, _ = evaluate_cohesive(self.law, st.normal_opening, st.shear_opening, st,
-                                        book_failures=False)
-        return np.where(st.failed, -1.0, response.criterion_value)
+        return failure_progress(self.law, self.state)
 
     def newly_failed_count(self) -> int:
         """Springs failed in the trial but not in the committed state (all ranks)."""

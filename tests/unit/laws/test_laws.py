@@ -26,6 +26,8 @@ from cdbbm_fx.laws import (
     MixedModeLaw,
     dissipated_energy_density,
     evaluate_cohesive,
+    failure_progress,
+    opening_direction,
 )
 
 EPS = np.finfo(np.float64).eps
@@ -635,3 +637,26 @@ def test_failure_in_one_jump_books_the_work_to_the_failure_point(law, reach):
     g1, g2 = law.mode_energies(np.array([dn_end]), np.array([ds_end]))
     assert booked < 0.999 * float(g1[0] + g2[0])
     assert booked <= max(lan.fracture_energy, las.fracture_energy) * np.sqrt(2.0) * (1 + 1e-12)
+
+
+def test_opening_direction_and_failure_progress_of_the_arc_length_controls():
+    law = MixedModeLaw.from_parameters(sigma_c=70.0, tau_c=180.0, G_Ic=0.35, G_IIc=0.7,
+                                       normal_stiffness=1e5, shear_stiffness=4e4)
+    dn0, ds0 = law.normal.onset_opening, law.shear.onset_opening
+    # w·δ is the normalised opening |x| at the spring's own openings, along e = x/|x|
+    dn, ds = 3.0 * dn0, -4.0 * ds0
+    wn, ws = opening_direction(law, dn, ds)
+    assert wn * dn + ws * ds == pytest.approx(5.0, rel=1e-14)
+    assert (wn * dn0, ws * ds0) == pytest.approx((0.6, -0.8), rel=1e-14)
+    # closed: the normal opening does not count; neither open nor sheared: mode I
+    assert opening_direction(law, -dn0, 2.0 * ds0) == pytest.approx((0.0, 1.0 / ds0))
+    assert opening_direction(law, 0.0, 0.0) == (1.0 / dn0, 0.0)
+    # progress: the criterion value at the state's own openings, -1 once failed
+    state = CohesiveState(np.array([1.5 * dn0, 1.2 * dn0, law.normal.final_opening]),
+                          np.array([1.2 * ds0, 0.0, 0.0]), np.array([False, False, True]),
+                          normal_opening=np.array([1.5 * dn0, 1.2 * dn0, 0.0]),
+                          shear_opening=np.array([-1.2 * ds0, 0.0, 0.0]))
+    response, _ = evaluate_cohesive(law, state.normal_opening, state.shear_opening, state)
+    progress = failure_progress(law, state)
+    assert progress[:2].tolist() == response.criterion_value[:2].tolist()
+    assert 0.0 < progress[1] < progress[0] < 1.0 and progress[2] == -1.0

@@ -236,10 +236,12 @@ def test_opening_functional_measures_the_spring_nearest_to_failure(law_kind):
     arr[:, 1] = np.where(upper, 3.0 * law.normal.onset_opening * x, 0.0)
     arr[:, 0] = np.where(upper, -2.0 * law.shear.onset_opening * x, 0.0)
     u.x.scatter_forward()
+    # the converged history made at u, as a run passes it (the openings are read from it)
+    resp = springs.evaluate(u.x.array, state)
+    state = resp.trial
     control = opening_functional(springs, u, state, out)
     assert control is not None
     dn, ds = springs.openings(u.x.array)
-    resp = springs.evaluate(u.x.array, state)
     crit = resp.cohesive.criterion_value
     k = int(np.argmax(crit)) if n else 0
     local = (float(crit[k]), float(springs.pairs.x[springs.cohesive[k]])) if n else (-1.0, 0.0)
