@@ -2,7 +2,8 @@
 # Single entry point. Every target sets up .venv itself when it is missing or stale.
 #   make venv       set-up only (.venv with Python >= 3.12, the project and its extras)
 #   make report     the main job: the verification report into report/ (quick profile)
-#   make test       the default test suite (serial, then the MPI-marked tests on 2 ranks)
+#   make test       the default test suite (serial on TEST_JOBS workers, then the MPI-marked
+#                   tests on 2 ranks)
 #   make test-slow  the slow tests too
 #   make stability  the whole stability suite (tests/stability, slow cases too) and its
 #                   table case x method (report/stability.md)
@@ -20,6 +21,9 @@ EXTRAS ?= wheel,viz,mesh,test,dev
 NP ?= 2
 REPORT_DIR ?= report
 PYTEST_ARGS ?=
+# make test's serial part runs on this many pytest-xdist workers (one test file per worker
+# at a time, so a module's fixtures are built once); TEST_JOBS=0 runs it in one process
+TEST_JOBS ?= auto
 STAMP := $(VENV)/.installed-$(shell echo "$(EXTRAS)" | tr ',' '-')
 
 .PHONY: venv report test test-slow stability benchmark benchmark-mmb docs lint clean
@@ -41,11 +45,11 @@ report: venv
 	$(VENV)/bin/cdbbm verify --quick --out $(REPORT_DIR)
 
 test: venv
-	$(PY) -m pytest -m "not slow" $(PYTEST_ARGS)
+	$(PY) -m pytest -m "not slow" -n $(TEST_JOBS) --dist loadfile $(PYTEST_ARGS)
 	$(VENV)/bin/mpiexec -n $(NP) $(PY) -m pytest -m "mpi and not slow" -p no:cacheprovider -q $(PYTEST_ARGS)
 
 test-slow: venv
-	$(PY) -m pytest -m slow $(PYTEST_ARGS)
+	$(PY) -m pytest -m slow -n $(TEST_JOBS) --dist loadfile $(PYTEST_ARGS)
 	$(VENV)/bin/mpiexec -n $(NP) $(PY) -m pytest -m "mpi and slow" -p no:cacheprovider -q $(PYTEST_ARGS)
 
 STABILITY_RECORDS ?= $(REPORT_DIR)/stability.jsonl
