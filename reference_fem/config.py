@@ -59,8 +59,10 @@ from cdbbm_fx.scene import Scene, SceneError
 from cdbbm_fx.specimens import CrackPath, PointSupport, Setup
 
 __all__ = [
+    "MUMPS_ORDERING",
     "Control",
     "FEMConfig",
+    "apply_lu_defaults",
     "check_fem_capability",
     "create_fem_config",
     "node_points",
@@ -68,6 +70,32 @@ __all__ = [
 
 _ELEMENTS = {"Q1": ("quadrilateral", 1), "Q2": ("quadrilateral", 2),
              "P1": ("triangle", 1), "P2": ("triangle", 2)}
+
+
+#: MUMPS's fill-reducing ordering (ICNTL(7)) of the FE's crack runs
+#: (:func:`reference_fem.problem.create_problem`; the one solve of a bulk-only run keeps
+#: MUMPS's choice): 2, approximate minimum fill. The specimens' meshes are long and thin
+#: (100 × 3 mm beams), where a minimum-degree ordering fills less than the nested
+#: dissection MUMPS picks by itself (METIS). Measured on a Q2 beam of 40 050 unknowns:
+#: 3.8 M factor entries instead of 5.1 M, factorization 0.13 s instead of 0.27 s; on the
+#: default FE MMB (85 factorizations) 16.4 → 11.7 s of CPU, the load history the same to
+#: 1e-8 of the peak.
+MUMPS_ORDERING = 2
+
+
+def apply_lu_defaults(config: FEMConfig) -> None:
+    """Put :data:`MUMPS_ORDERING` in PETSc's options under the FE's prefix.
+
+    Only when the LU is MUMPS's and the options database does not set an ordering already
+    (``-cdbbm_fem_mat_mumps_icntl_7 5`` on the command line or in ``PETSC_OPTIONS`` still
+    chooses another).
+    """
+    from petsc4py import PETSc
+
+    name = f"{config.petsc_prefix}mat_mumps_icntl_7"
+    options = PETSc.Options()
+    if config.lu_package == "mumps" and not options.hasName(name):
+        options[name] = MUMPS_ORDERING
 
 
 class Control(Enum):

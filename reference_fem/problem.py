@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 from cdbbm_fx._compat import import_dolfinx
 
 from .algebra import PairSystem
-from .config import FEMConfig
+from .config import FEMConfig, apply_lu_defaults
 from .elasticity import create_displacement_space, create_elasticity_form
 from .interface import InterfaceSprings, NodePairs, locate_node_pairs
 from .loading import Loading, create_loading
@@ -62,6 +62,7 @@ def create_problem(config: FEMConfig, comm: Any) -> FEMProblem:
     from dolfinx import fem
 
     t0 = time.perf_counter()
+    apply_lu_defaults(config)
     split = create_split_mesh(config, comm)
     t1 = time.perf_counter()
     V = create_displacement_space(split.msh, config)
