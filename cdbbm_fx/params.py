@@ -458,6 +458,12 @@ class Cohesive(SectionBase):
         "at the criterion's mixed-mode final opening (cdbbm_fx.laws.coupled)",
         choices=("criterion", "coupled"),
     )
+    mode_mix: str = param(
+        "traction", "-", "mode mix of the coupled law with BK (Abaqus' MODE MIX RATIO): "
+        "traction, the final opening from the current openings' mixity; energy, a spring "
+        "fails when it has dissipated G_c of its own dissipation ratio G_II/G_T "
+        "(cdbbm_fx.laws.energy_mix)", choices=("traction", "energy"),
+    )
     layout: str = param(
         "midpoint", "-", "cohesive springs per interface: midpoint (one, tributary length = "
         "edge) or vertex (the paper's Fig. 3: one at each end, half the edge each)",
@@ -480,6 +486,12 @@ class Cohesive(SectionBase):
         if self.criterion != "bk" and self.bk_eta != eta.default:
             raise ParameterError(f"cohesive.bk_eta = {self.bk_eta:g} is the exponent of the "
                                  "Benzeggagh–Kenane criterion: set cohesive.criterion = bk")
+        if self.mode_mix == "energy" and (self.criterion != "bk"
+                                          or self.mixed_mode != "coupled"):
+            raise ParameterError(
+                "cohesive.mode_mix = energy is the coupled BK law's: set cohesive.criterion "
+                f"= bk (now {self.criterion}) and cohesive.mixed_mode = coupled (now "
+                f"{self.mixed_mode})")
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,9 @@
   controls (``failure_progress``, ``opening_direction``);
 * :mod:`~cdbbm_fx.laws.coupled` — the optional coupled mixed-mode law
   (``cohesive.mixed_mode = coupled``): one damage variable whose tractions reach zero at
-  the criterion's mixed-mode final opening.
+  the criterion's mixed-mode final opening;
+* :mod:`~cdbbm_fx.laws.energy_mix` — its energy mode mix (``cohesive.mode_mix = energy``):
+  a spring fails when it has dissipated the BK toughness of its own dissipation ratio.
 """
 
 from .bilinear import (
@@ -17,6 +19,7 @@ from .bilinear import (
     EnergyMeasure,
     MixedModeCriterion,
     MixedModeLaw,
+    ModeMix,
     book_failures,
     dissipated_energy_density,
     evaluate_cohesive,
@@ -31,6 +34,7 @@ __all__ = [
     "EnergyMeasure",
     "MixedModeCriterion",
     "MixedModeLaw",
+    "ModeMix",
     "book_failures",
     "dissipated_energy_density",
     "evaluate_cohesive",

@@ -144,6 +144,7 @@ __all__ = [
     "EnergyMeasure",
     "MixedModeCriterion",
     "MixedModeLaw",
+    "ModeMix",
     "book_failures",
     "dissipated_energy_density",
     "evaluate_cohesive",
@@ -190,6 +191,29 @@ class MixedModeCriterion(Enum):
         except KeyError:
             raise ValueError(f"cohesive.criterion = {name!r}: choose quadratic, linear or "
                              "bk") from None
+
+
+class ModeMix(Enum):
+    """How the coupled law with BK measures a spring's mode mix (``cohesive.mode_mix``).
+
+    Abaqus' ``MODE MIX RATIO`` choice for BK damage evolution.
+    """
+
+    TRACTION = "traction"
+    """From the current openings: the final opening follows the current mixity
+    (:mod:`cdbbm_fx.laws.coupled`, Camanho & Dávila 2002; default)."""
+    ENERGY = "energy"
+    """From the dissipated energies: the spring fails when it has dissipated the BK
+    toughness of its own dissipation ratio (:mod:`cdbbm_fx.laws.energy_mix`)."""
+
+    @classmethod
+    def from_name(cls, name: str) -> ModeMix:
+        """The mode mix of ``cohesive.mode_mix``: ``traction`` or ``energy``."""
+        try:
+            return cls(name)
+        except ValueError:
+            raise ValueError(f"cohesive.mode_mix = {name!r}: choose traction or energy"
+                             ) from None
 
 
 class EnergyMeasure(Enum):
@@ -373,6 +397,8 @@ class MixedModeLaw:
             the mixed-mode final opening of the same criterion
             (:mod:`cdbbm_fx.laws.coupled`).
         bk_eta: Exponent η of the BK criterion (used with ``criterion = BK`` only).
+        mode_mix: How the coupled law with BK measures the mode mix (:class:`ModeMix`);
+            :attr:`ModeMix.ENERGY` needs ``coupled`` and ``criterion = BK``.
 
     Raises:
         TypeError: If a field has the wrong type.
@@ -390,6 +416,7 @@ class MixedModeLaw:
     compression_after_failure: bool = True
     coupled: bool = False
     bk_eta: float = 2.0
+    mode_mix: ModeMix = ModeMix.TRACTION
 
     def __post_init__(self) -> None:
         for name in ("normal", "shear"):
@@ -425,6 +452,13 @@ class MixedModeLaw:
         object.__setattr__(self, "coupled", bool(self.coupled))
         object.__setattr__(self, "bk_eta",
                            _check_positive_finite("MixedModeLaw", "bk_eta", self.bk_eta))
+        if not isinstance(self.mode_mix, ModeMix):
+            raise TypeError(f"MixedModeLaw.mode_mix must be a ModeMix, got {self.mode_mix!r}")
+        if self.mode_mix is ModeMix.ENERGY and (not self.coupled
+                                                 or self.criterion.is_power_law):
+            raise ValueError("MixedModeLaw: mode_mix = energy needs the coupled law "
+                             "(cohesive.mixed_mode = coupled) with the BK criterion "
+                             "(cohesive.criterion = bk)")
         if not self.criterion.is_power_law:
             if self.energy_measure is not EnergyMeasure.WORK:
                 raise ValueError("MixedModeLaw: the BK criterion needs the work measure "
@@ -516,6 +550,7 @@ class MixedModeLaw:
         compression_after_failure: bool = True,
         coupled: bool = False,
         bk_eta: float = 2.0,
+        mode_mix: ModeMix = ModeMix.TRACTION,
     ) -> Self:
         r"""Build the law from material and cohesive parameters (Eqs. 31–32).
 
@@ -543,6 +578,7 @@ class MixedModeLaw:
             compression_after_failure: See :class:`MixedModeLaw`.
             coupled: See :class:`MixedModeLaw`.
             bk_eta: See :class:`MixedModeLaw`.
+            mode_mix: See :class:`MixedModeLaw`.
 
         Returns:
             The law.
@@ -601,6 +637,7 @@ class MixedModeLaw:
             compression_after_failure=compression_after_failure,
             coupled=coupled,
             bk_eta=bk_eta,
+            mode_mix=mode_mix,
         )
 
 
@@ -623,6 +660,10 @@ class CohesiveState:
             unused otherwise. ``None`` means zeros.
         dissipated: Energy per area dissipated so far (N/mm) under the coupled law; unused
             otherwise. ``None`` means zeros.
+
+    Under the coupled law's energy mode mix (:class:`ModeMix`), ``failure_energy`` of an
+    intact spring holds the mode-II share of ``dissipated`` (N/mm,
+    :mod:`cdbbm_fx.laws.energy_mix`); at failure it becomes the failure energy.
 
     Raises:
         ValueError: If the arrays are not 1-D of one length, or a history is negative or

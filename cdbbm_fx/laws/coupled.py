@@ -47,6 +47,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cdbbm_fx.laws.energy_mix import integrate_energy_mix
+
 if TYPE_CHECKING:
     from cdbbm_fx.laws.bilinear import (
         BoolArray,
@@ -59,6 +61,10 @@ if TYPE_CHECKING:
 __all__ = ["check_coupled", "coupled_damage", "evaluate_coupled", "final_ratio"]
 
 _PATH_INTERVALS = 32
+#: Energy mode mix: the largest change of the mixity μ = m_n² per sub-interval, and the
+#: most sub-intervals per evaluation (:func:`_energy_rule`).
+_MIXITY_STEP = 1.0 / 32.0
+_ENERGY_INTERVALS = 32
 
 
 def _onset_ratios(law: MixedModeLaw) -> tuple[float, float]:
@@ -249,18 +255,79 @@ def _path_dissipation(
     return np.cumsum(part, axis=1)[:, -1]
 
 
+_RuleResult = tuple["FloatArray", "FloatArray", "FloatArray", "BoolArray", "FloatArray",
+                    "FloatArray"]
+
+
+def _traction_rule(
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState
+) -> _RuleResult:
+    """``(d, D, failure energy, loading, ∂d/∂δ_n, ∂d/∂δ_s)`` of the traction mode mix.
+
+    The damage from the current mixity (module docstring); ``loading`` where it grows.
+    """
+    assert state.damage is not None and state.dissipated is not None
+    assert state.failure_energy is not None
+    failed_old = state.failed
+    d_new, r, _ = coupled_damage(law, dn, ds)
+    d = np.where(failed_old, 1.0, np.maximum(state.damage, d_new))
+    newly_failed = ~failed_old & (d >= 1.0)
+    changed = ~failed_old & (d > state.damage)
+    dissipated = state.dissipated.copy()
+    if np.any(changed):
+        dissipated[changed] += _path_dissipation(law, state, dn, ds, changed)
+    failure_energy = np.where(newly_failed, dissipated, state.failure_energy)
+    loading = (d_new > state.damage) & (r > 1.0)
+    dd_dn, dd_ds = _damage_gradient(law, dn, ds)
+    return d, dissipated, failure_energy, loading, dd_dn, dd_ds
+
+
+def _energy_rule(
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState
+) -> _RuleResult:
+    """:func:`_traction_rule` for the energy mode mix (:mod:`cdbbm_fx.laws.energy_mix`).
+
+    Integrated on the intact springs that are damaged or reach onset on this step (a
+    virgin spring's threshold is r = 1 at every mixity; r is convex along the straight
+    path, so its largest value is at an end), in sub-intervals over which the mixity
+    μ = m_n² moves by at most :data:`_MIXITY_STEP` (μ is monotone along a straight path),
+    up to :data:`_ENERGY_INTERVALS`; one where it does not move (a proportional step is
+    exact in one). Springs are integrated in groups of the same (power of two) count.
+    """
+    assert state.damage is not None and state.dissipated is not None
+    assert state.failure_energy is not None
+    _, _, r2_old, mu_old, _ = _equivalent_opening(law, state.normal_opening,
+                                                   state.shear_opening)
+    _, _, r2_new, mu_new, _ = _equivalent_opening(law, dn, ds)
+    rows = ~state.failed & ((state.damage > 0.0) | (np.maximum(r2_old, r2_new) > 1.0))
+    d = np.where(state.failed, 1.0, state.damage)
+    dissipated = state.dissipated.copy()
+    failure_energy = state.failure_energy.copy()
+    loading = np.zeros(d.shape, dtype=np.bool_)
+    dd_dn, dd_ds = np.zeros(d.shape), np.zeros(d.shape)
+    if np.any(rows):
+        wanted = np.ceil(np.max(np.abs(mu_new - mu_old)[rows]) / _MIXITY_STEP)
+        out = integrate_energy_mix(law, state, dn, ds, rows,
+                                   int(np.clip(wanted, 1, _ENERGY_INTERVALS)))
+        loading[rows] = out.damage > state.damage[rows]
+        d[rows], dissipated[rows] = out.damage, out.dissipated
+        failure_energy[rows] = np.where(out.failed, out.dissipated, out.dissipated_shear)
+        dd_dn[rows], dd_ds[rows] = out.dd_dn, out.dd_ds
+    return d, dissipated, failure_energy, loading, dd_dn, dd_ds
+
+
 def evaluate_coupled(
     law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState
 ) -> tuple[CohesiveResponse, CohesiveState]:
     """:func:`cdbbm_fx.laws.bilinear.evaluate_cohesive` for a law with ``coupled = True``."""
-    from cdbbm_fx.laws.bilinear import CohesiveResponse, CohesiveState
+    from cdbbm_fx.laws.bilinear import CohesiveResponse, CohesiveState, ModeMix
 
-    assert state.damage is not None and state.dissipated is not None
-    assert state.failure_energy is not None
     lan, las = law.normal, law.shear
     failed_old = state.failed
-    d_new, r, _ = coupled_damage(law, dn, ds)
-    d = np.where(failed_old, 1.0, np.maximum(state.damage, d_new))
+    if law.mode_mix is ModeMix.ENERGY:
+        d, dissipated, failure_energy, loading, dd_dn, dd_ds = _energy_rule(law, dn, ds, state)
+    else:
+        d, dissipated, failure_energy, loading, dd_dn, dd_ds = _traction_rule(law, dn, ds, state)
     failed = failed_old | (d >= 1.0)
     newly_failed = failed & ~failed_old
     kn = np.where(failed_old, state.kappa_normal,
@@ -277,19 +344,13 @@ def evaluate_coupled(
 
     # Consistent tangent while the damage grows: t = (1 - d) K δ gives
     # ∂t_n/∂δ_n = (1 - d) K_n - K_n δ_n ∂d/∂δ_n, ∂t_n/∂δ_s = -K_n δ_n ∂d/∂δ_s (and for shear).
-    loading = ~failed & (d_new > state.damage) & (r > 1.0)
-    dd_dn, dd_ds = _damage_gradient(law, dn, ds)
+    loading = loading & ~failed
     normal_tangent = np.where(loading & ~compressed,
                               intact_n - lan.stiffness * dn * dd_dn, normal_secant)
     shear_tangent = np.where(loading, shear_secant - las.stiffness * ds * dd_ds, shear_secant)
     normal_shear = np.where(loading & ~compressed, -lan.stiffness * dn * dd_ds, 0.0)
     shear_normal = np.where(loading, -las.stiffness * ds * dd_dn, 0.0)
 
-    changed = ~failed_old & (d > state.damage)
-    dissipated = state.dissipated.copy()
-    if np.any(changed):
-        dissipated[changed] += _path_dissipation(law, state, dn, ds, changed)
-    failure_energy = np.where(newly_failed, dissipated, state.failure_energy)
     g1, g2 = law.mode_energies(kn, ks)
     response = CohesiveResponse(
         normal_traction=normal_secant * dn,

@@ -36,6 +36,7 @@ from cdbbm_fx.laws.bilinear import (
     CohesiveState,
     MixedModeCriterion,
     MixedModeLaw,
+    ModeMix,
     book_failures,
     dissipated_energy_density,
     evaluate_cohesive,
@@ -83,6 +84,7 @@ def create_cohesive_law(scene: Scene) -> MixedModeLaw:
         compression_after_failure=False,
         coupled=c.mixed_mode == "coupled",
         bk_eta=c.bk_eta,
+        mode_mix=ModeMix.from_name(c.mode_mix),
     )
 
 
