@@ -55,6 +55,8 @@ def main() -> None:
     out = root / f"{prof}-{method}-{beta:g}{tag}"
     c0 = time.process_time()
     model = Model(scene)
+    if method == "fem":
+        assert model.config.law.mode_mix is ModeMix.from_name(scene.cohesive.mode_mix)
     r = model.run(out)
     cpu = time.process_time() - c0
     keys = ("delta", "load", "crack_length", "external_work", "elastic_energy",

@@ -39,6 +39,13 @@ the style of Camanho & Dávila (2002) whose tractions fall to zero at failure:
   the criterion's :math:`G_I + G_{II}` for a proportional mixed-mode one.
 * Tangent: the full consistent tangent (with the mixity's share of ∂d), not symmetric; the
   spring sets carry its off-diagonal terms (``SpringSet.k_normal_shear``).
+* Mode mix (BK only, ``cohesive.mode_mix``): the above is the *traction* mode mix, r_f from
+  the current mixity. A spring sheared first and opened last then fails on a mode-I-led
+  toughness (−11 % of G_c of its work ratio on the path of
+  ``tests/unit/laws/test_coupled_nonproportional.py``, −7 % per crack area on the MMB at
+  β = 0.5). The *energy* mode mix (:mod:`cdbbm_fx.laws.energy_mix`) evolves the damage so
+  that the spring fails having dissipated G_c of its own dissipation ratio; on
+  proportional paths it is this law.
 """
 
 from __future__ import annotations
@@ -290,12 +297,15 @@ def _energy_rule(
     Integrated on the intact springs that are damaged or reach onset on this step (a
     virgin spring's threshold is r = 1 at every mixity; r is convex along the straight
     path, so its largest value is at an end), in sub-intervals over which the mixity
-    μ = m_n² moves by at most :data:`_MIXITY_STEP` (μ is monotone along a straight path),
-    up to :data:`_ENERGY_INTERVALS`; one where it does not move (a proportional step is
-    exact in one). Springs are integrated in groups of the same (power of two) count.
+    μ = m_n² of every such spring moves by at most :data:`_MIXITY_STEP` (μ is monotone
+    along a straight path), up to :data:`_ENERGY_INTERVALS`; one where it does not move
+    (a proportional step is exact in one). Measured on the non-proportional paths of
+    ``tests/unit/laws/test_energy_mix.py`` in steps of a quarter leg: the energy to failure
+    within 1e-3 of that with steps of 1/256 (2e-3 with 1/16).
     """
     assert state.damage is not None and state.dissipated is not None
     assert state.failure_energy is not None
+    assert state.normal_opening is not None and state.shear_opening is not None
     _, _, r2_old, mu_old, _ = _equivalent_opening(law, state.normal_opening,
                                                    state.shear_opening)
     _, _, r2_new, mu_new, _ = _equivalent_opening(law, dn, ds)

@@ -43,13 +43,17 @@ it never decreases; the spring fails at :math:`r = r_f^*`.
   the booked :math:`D, D_{II}` meet :math:`D = G_c(D_{II}/D)` (to the sub-interval's
   change of mixity, below).
 * *Snap*: where the criterion leaves less than the damaged spring would store at onset
-  (:math:`q \le 1 - d`: a spring far along in one mode that turns to a tougher... or weaker
-  one), there is no softening triangle; the spring fails once the energy it stores reaches
-  :math:`\Delta D` and its stored energy is booked.
+  (:math:`q \le 1 - d`: a spring far along in a tough mode that turns to the weak one),
+  there is no softening triangle; the spring fails once the energy it stores reaches
+  :math:`\Delta D`, and that stored energy is booked.
+* *Threshold*: κ is not a stored history; it follows from (d, D, D_II) and the mixity, so
+  a change of mixity alone can move it below the current r and grow the damage (as the
+  traction rule's r_f does).
 
 **Integration.** Along the straight opening path from the state to the new openings, in
-:data:`cdbbm_fx.laws.coupled._PATH_INTERVALS` sub-intervals: per sub-interval the mixity of
-its midpoint fixes :math:`g, \beta, \Delta D` and the triangle; a rise of :math:`r` past
+sub-intervals of at most 1/32 change of μ (``cdbbm_fx.laws.coupled._energy_rule``; one on
+a proportional step, at most 32): per sub-interval the mixity of its midpoint fixes
+:math:`g, \beta, \Delta D` and the triangle; a rise of :math:`r` past
 :math:`\kappa` books :math:`g c^* \Delta r` (exact at fixed mixity), a drop of
 :math:`\kappa` below the current :math:`r` (the mixity moved) books :math:`Y\,\Delta d` at
 the sub-interval's start. :math:`D_{II}` grows by :math:`\beta` times each increment.
@@ -236,6 +240,7 @@ class _Path:
 
     def __init__(self, law: MixedModeLaw, state: CohesiveState, dn: FloatArray,
                  ds: FloatArray, rows: BoolArray) -> None:
+        assert state.normal_opening is not None and state.shear_opening is not None
         self.on0, self.os0 = law.normal.onset_opening, law.shear.onset_opening
         self.n0, self.s0 = state.normal_opening[rows], state.shear_opening[rows]
         self.step_n, self.step_s = dn[rows] - self.n0, ds[rows] - self.s0

@@ -16,6 +16,10 @@ fails on the mode-I-led toughness). Kept as a strict xfail: a law that fixes it 
 xfail fail. The law books as dissipated what its tractions worked (0.51526 N/mm, within
 1e-5 of the work; before session 9 it booked 0.4865, −5.6 %: the damage a change of mixity
 adds at a fixed equivalent opening was left out), also in steps of a quarter leg.
+
+This is the default, traction mode mix; the energy mode mix (``cohesive.mode_mix =
+energy``) meets G_c of the work ratio on this path and others:
+``tests/unit/laws/test_energy_mix.py``.
 """
 
 import numpy as np
@@ -25,6 +29,7 @@ from cdbbm_fx.laws.bilinear import (
     CohesiveState,
     MixedModeCriterion,
     MixedModeLaw,
+    ModeMix,
     dissipated_energy_density,
     evaluate_cohesive,
 )
@@ -37,7 +42,7 @@ def _law():
     return MixedModeLaw.from_parameters(
         sigma_c=57.0, tau_c=85.06, G_Ic=G_IC, G_IIc=G_IIC, normal_stiffness=9.0e3 / DY,
         shear_stiffness=5.2e3 / DY, criterion=MixedModeCriterion.BK, bk_eta=ETA,
-        coupled=True)
+        coupled=True, mode_mix=ModeMix.TRACTION)
 
 
 def _shear_then_open(law, points=400):
