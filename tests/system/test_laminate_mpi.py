@@ -22,6 +22,7 @@ PLY_BK = {"material.model": "orthotropic", "cohesive.criterion": "bk",
 @pytest.mark.parametrize(("case", "more"), [
     ("dcb", {}),
     ("mmb", {"mesh.fine_dx": 0.5, "loading.max_delta": 0.3}),
+    ("mmb", {"mesh.fine_dx": 0.5, "loading.max_delta": 0.3, "cohesive.mode_mix": "energy"}),
 ])
 def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, case, more):
     comm = MPI.COMM_WORLD
