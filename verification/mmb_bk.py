@@ -8,7 +8,9 @@ B = 20 mm, pre-crack a0 = 30 mm (a0/L = 0.6, as D6671's 25–34 mm on its 102 mm
 ply E1 = 135.3 GPa, E2 = 9.0 GPa, G12 = 5.2 GPa, ν12 = 0.24 in plane strain (the
 ``material.*`` defaults of the orthotropic model, as in the A–C DCB); the issue's
 toughness G_Ic = 0.26, G_IIc = 1.002 N/mm with BK η = 2 and the coupled law
-(``cohesive.mixed_mode = coupled``, Camanho & Dávila 2002).
+(``cohesive.mixed_mode = coupled``, Camanho & Dávila 2002) with the energy mode mix
+(``cohesive.mode_mix = energy``, :mod:`cdbbm_fx.laws.energy_mix`: a spring fails having
+dissipated G_c of its own dissipation ratio; see "Measured").
 
 **Strengths.** σc = 57 MPa, Alfano & Crisfield's. The shear strength follows from it by
 Turon et al.'s relation between the strengths, stiffnesses and toughnesses of a BK
@@ -48,12 +50,34 @@ elsewhere); measured in the CDBBM runs, the springs softening at once on the bra
 1, 2.5 and 5 at fine_dx = 0.5, 0.25, 0.125 mm (β = 0.5; 11 at β = 0.8 and 0.125 mm):
 the zone holds several cells at the full profile's 0.125 × 0.125 mm (:data:`FULL`).
 
-**Measured** (session 9, the resolved mesh :data:`FULL`: band 0.125 mm, rows 0.125 mm,
-160 CDBBM steps; FE Q2 on the same mesh; CPU seconds of one run on the shared, loaded
-2-core machine). Errors against the corrected BK theory: the peak, the branch (every run
-point after the theory's initiation opening: worst, mean); the run's energy per crack
-area (W − U over the crack advance, :func:`dissipated_toughness`) over G_c(β); and the
-corrected theory with that energy in place of G_c:
+**Measured** (the resolved mesh :data:`FULL`: band 0.125 mm, rows 0.125 mm, 160 CDBBM
+steps; FE Q2 on the same mesh; CPU seconds of one run on the shared, loaded 2-core machine,
+``tools/mmb_bk_run.py``). Errors against the corrected BK theory: the peak, the branch
+(every run point after the theory's initiation opening: worst, mean); the run's energy per
+crack area (W − U over the crack advance, :func:`dissipated_toughness`) over G_c(β).
+Session 10, the energy mode mix (the case's setting):
+
+====  ========  ======  =======  ======  =======  ======  =====
+β     theory    method  peak     worst   mean     G/G_c   CPU
+====  ========  ======  =======  ======  =======  ======  =====
+0.2   47.15 N   CDBBM   −1.22 %  2.38 %  −0.24 %  1.004   42
+0.2             FE      −1.36 %  1.76 %  −0.04 %  1.002   73
+0.5   148.83 N  CDBBM   −2.53 %  3.74 %  −0.42 %  1.007   30
+0.5             FE      −2.52 %  3.05 %  −0.19 %  1.005   72
+0.8   287.60 N  CDBBM   −2.95 %  3.93 %  −1.37 %  1.004   22
+0.8             FE      −2.69 %  2.52 %  −0.96 %  1.005   120
+====  ========  ======  =======  ======  =======  ======  =====
+
+The methods: peaks +0.14 %, −0.01 %, −0.27 % apart (CDBBM over FE), curve distance
+0.35 %, 0.30 %, 0.36 % (``tools/mmb_bk_methods.py``). Verdict against the issue (peak
+3 %, branch 5 %, methods 3 %): met at every ratio by both methods, β = 0.8's CDBBM peak
+with the least margin. The energy per area is G_c(β) within 0.7 %; the peaks' remaining
+−1.2…−3 % is the size the traction runs had against the theory with their own energy
+(−1.4…−3.1 %), so not the toughness: presumably the cohesive zone the theory leaves out
+at initiation (longest in mode II, 0.62–1.25 mm; not measured here).
+
+Session 9, the traction mode mix (``cohesive.mode_mix = traction``, the default), with the
+corrected theory also evaluated with the run's energy in place of G_c:
 
 ====  ========  ======  =======  ======  =======  ======  ==================  =====
 β     theory    method  peak     worst   mean     G/G_c   own-G peak, worst   CPU
@@ -66,24 +90,22 @@ corrected theory with that energy in place of G_c:
 0.8             FE      −3.36 %  3.46 %  −2.37 %  0.986   −2.65 %, 3.34 %     997
 ====  ========  ======  =======  ======  =======  ======  ==================  =====
 
-The methods: peaks −0.15 %, +0.05 %, −0.39 % apart (CDBBM over FE), curve distance
-0.34 %, 0.27 %, 0.32 %. β = 0.5 does not move with the mesh or the steps (CDBBM,
-band 0.0625 mm: peak −5.48 %, mean −6.34 %; 320 steps: −5.36 %, −6.06 %). The FE times
-are of its path before session 9, which refactorized every iteration with this law; its
-Woodbury path (``reference_fem.lowrank``) runs β = 0.5 in 109 s, the peak the same to 1e-9.
+(the methods 0.34 %, 0.27 %, 0.32 % apart in curve distance; the FE times of its path
+before session 9's Woodbury path, which runs β = 0.5 in 109 s). β = 0.5 missed both
+tolerances in both methods alike and did not move with the mesh (band 0.0625 mm: peak
+−5.48 %) or the steps (320: −5.36 %). **Why: the traction mode mix's toughness on the
+MMB's process-zone path.** A spring ahead of the crack is sheared first and opened last
+(its mixity from ≈ 0.97 ahead of the tip to 0.25–0.37 at failure, β = 0.5 globally); the
+final opening follows the current mixity, so the spring fails on a mode-I-led toughness
+and the energy per crack area was 7.1–7.5 % below G_c(0.5) (the synthetic
+shear-then-open path of ``tests/unit/laws/test_coupled_nonproportional.py``: −11 % of G_c
+of its work ratio). With the runs' own energy the corrected theory met them (β = 0.5: peak
+−1.7 %, branch within 3.2 %): LEFM held with the law's toughness. The energy mode mix
+gives each spring G_c of its own dissipation ratio, and the energy per area is G_c(β).
 
-Verdict against the issue (peak 3 %, branch 5 %): β = 0.2 meets both; β = 0.8 meets the
-branch and misses the peak (−3.7 %, FE −3.4 %); β = 0.5 misses both (−5.4 %, 6.6 %), in both methods
-alike. **Why: the coupled law's toughness on the MMB's process-zone path.** A spring ahead
-of the crack is sheared first and opened last (its mixity β from ≈ 0.97 ahead of the tip
-to 0.25–0.37 at failure, β = 0.5 globally); the coupled law's final opening follows the
-current mixity, so the spring fails on a mode-I-led toughness and the energy per crack
-area is 7.1–7.5 % below G_c(0.5) (the synthetic shear-then-open path of
-``tests/unit/laws/test_coupled_nonproportional.py``: −11 % of G_c of its work ratio). With
-the runs' own energy the corrected theory meets them (β = 0.5: peak −1.7 %, branch within
-3.2 %): LEFM holds with the law's toughness, not the criterion's. That is a property of
-the Camanho–Dávila-style law the issue names, not of either method; at β = 0.8 the −3 %
-that remains with the run's own energy is the long mode-II zone (1.25 mm) at initiation.
+The FE reference takes ``cohesive.mode_mix`` only once ``reference_fem/config.py::_law``
+passes it (``docs/laminates.md``, "Wiring the FE reference"); ``tools/mmb_bk_run.py``
+supplies it for the FE runs above and checks that it took.
 """
 
 from __future__ import annotations
@@ -169,6 +191,7 @@ def _specimen() -> dict[str, Any]:
         "cohesive.criterion": "bk",
         "cohesive.bk_eta": _ETA,
         "cohesive.mixed_mode": "coupled",
+        "cohesive.mode_mix": "energy",  # BK of each spring's own dissipation (module doc)
         "cohesive.sigma_c": _SIGMA_C,
     }
     law = _law(base)
@@ -329,7 +352,8 @@ MMB_BK = FractureCase(
     notes=(
         "Alfano & Crisfield's laminate (2L = 100, h = 1.5, B = 20, a0 = 30 mm; E1 = 135.3, "
         "E2 = 9.0, G12 = 5.2 GPa, ν12 = 0.24, plane strain) on the Reeder–Crews lever, "
-        "G_Ic = 0.26, G_IIc = 1.002 N/mm, BK η = 2, the coupled law; σc = 57 MPa "
+        "G_Ic = 0.26, G_IIc = 1.002 N/mm, BK η = 2, the coupled law with the energy mode "
+        "mix (cohesive.mode_mix = energy); σc = 57 MPa "
         "(Alfano & Crisfield), τc = 85.06 MPa from Turon et al.'s (2010) condition with the "
         "default interface stiffnesses (verification/mmb_bk.py). The lever of each ratio "
         "gives β at a0 in the corrected theory (a + χh, a + 0.42χh).",

@@ -132,40 +132,44 @@ def test_booked_energy_does_not_depend_on_the_step(name):
             == pytest.approx(dissipated_energy_density(law, fine[-1])[0], rel=2e-3))
 
 
+def _random_walk(law, seed, n, steps, lows, high=1.0):
+    """Random increments of (δ_n, δ_s) in [low, high) onset openings: yields the openings
+    [mm] and the evaluation ``(response, new state, old state)`` of each step."""
+    n0, s0 = law.normal.onset_opening, law.shear.onset_opening
+    rng = np.random.default_rng(seed)
+    state = CohesiveState.intact(n)
+    dn, ds = np.zeros(n), np.zeros(n)
+    for _ in range(steps):
+        dn = dn + rng.uniform(lows[0], high, n) * n0
+        ds = ds + rng.uniform(lows[1], high, n) * s0
+        resp, new = evaluate_cohesive(law, dn, ds, state)
+        yield dn, ds, (resp, new, state)
+        state = new
+
+
 def test_no_healing_on_a_random_walk():
     """Damage and dissipation never decrease; failed springs stay failed and unloaded."""
     law = _law()
-    n0, s0 = law.normal.onset_opening, law.shear.onset_opening
-    rng = np.random.default_rng(15)
-    n = 300
-    state = CohesiveState.intact(n)
-    dn, ds = np.zeros(n), np.zeros(n)
-    for _ in range(40):
-        dn = dn + rng.uniform(-0.8, 1.0, n) * n0
-        ds = ds + rng.uniform(-1.0, 1.0, n) * s0
-        resp, new = evaluate_cohesive(law, dn, ds, state)
+    for dn, _, (resp, new, state) in _random_walk(law, 15, 200, 12, (-1.5, -2.0), 2.0):
         assert np.all(new.damage >= state.damage)
         assert np.all(new.dissipated >= state.dissipated - 1e-15)
         assert np.all(new.failed >= state.failed)
         assert np.all(resp.shear_traction[new.failed] == 0.0)
         assert np.all(resp.normal_traction[new.failed & (dn > 0.0)] == 0.0)
-        state = new
-    assert 0 < np.count_nonzero(state.failed) < n  # the walk broke some, not all
+    # the walk broke some, not all, and left others softening
+    assert 0 < np.count_nonzero(new.failed) < new.size
+    assert np.count_nonzero((new.damage > 0.0) & ~new.failed) > 10
     # a failed spring dissipated at most the toughest mode's energy
-    assert np.all(dissipated_energy_density(law, state) <= G_IIC * (1.0 + 1e-9))
+    assert np.all(dissipated_energy_density(law, new) <= G_IIC * (1.0 + 1e-9))
 
 
 def _random_softening_state(law, seed):
-    n0, s0 = law.normal.onset_opening, law.shear.onset_opening
-    rng = np.random.default_rng(seed)
-    n = 200
-    state = CohesiveState.intact(n)
-    dn, ds = np.zeros(n), np.zeros(n)
-    for _ in range(5):
-        dn = dn + rng.uniform(-0.3, 1.0, n) * n0
-        ds = ds + rng.uniform(-0.5, 1.0, n) * s0
-        _, state = evaluate_cohesive(law, dn, ds, state)
-    return state, dn + rng.uniform(0.0, 0.5, n) * n0, ds + rng.uniform(-0.2, 0.5, n) * s0
+    """A state after 5 random steps and openings of a 6th from it [mm] (200 springs)."""
+    for dn, ds, (_, state, _) in _random_walk(law, seed, 200, 5, (-0.3, -0.5)):
+        pass
+    rng = np.random.default_rng(seed + 1)
+    return (state, dn + rng.uniform(0.0, 0.5, dn.size) * law.normal.onset_opening,
+            ds + rng.uniform(-0.2, 0.5, ds.size) * law.shear.onset_opening)
 
 
 def test_tangent_matches_finite_differences_on_non_proportional_steps():

@@ -52,8 +52,8 @@ def test_shear_strength_meets_turons_condition_in_both_methods():
     """K_s = K_n (G_Ic/G_IIc)(τc/σc)² with the Eq. 32 stiffness of any row height."""
     s = _scene(0.5, **{"mesh.dy": 0.125})
     c = s.cohesive
-    assert (c.sigma_c, c.G_Ic, c.G_IIc, c.criterion, c.mixed_mode) == (
-        57.0, 0.26, 1.002, "bk", "coupled")
+    assert (c.sigma_c, c.G_Ic, c.G_IIc, c.criterion, c.mixed_mode, c.mode_mix) == (
+        57.0, 0.26, 1.002, "bk", "coupled", "energy")
     for dy in (0.5, 0.125):
         kn, ks = create_elastic_law(s.material).interface_stiffness(dy)
         assert ks == pytest.approx(kn * c.G_Ic / c.G_IIc * (c.tau_c / c.sigma_c) ** 2,
