@@ -134,15 +134,9 @@ class _Dual:
         return _Dual(val, self.der * np.where(val > 0.0, 0.5 / np.where(val > 0.0, val, 1.0),
                                               0.0))
 
-    def powered(self, p: float) -> _Dual:
-        """x^p for x ≥ 0, derivative 0 at x = 0."""
-        val = self.val**p
-        pos = self.val > 0.0
-        slope = np.where(pos, p * np.where(pos, self.val, 1.0) ** (p - 1.0), 0.0)
-        return _Dual(val, self.der * slope)
-
 
 def _where(cond: BoolArray, a: _Dual, b: _Dual) -> _Dual:
+    """``np.where`` of values and gradients."""
     return _Dual(np.where(cond, a.val, b.val), np.where(cond, a.der, b.der))
 
 

@@ -79,8 +79,8 @@ PATHS = {
 @pytest.mark.parametrize("tau_c", [85.06, 60.0])
 @pytest.mark.parametrize("angle", [0.0, 0.3, 0.785, 1.2, np.pi / 2])
 def test_proportional_paths_are_the_traction_rule(angle, tau_c):
-    """Same damage, tractions, tangent-free response and ledger on a radial path with an
-    unloading and a compression (to round-off: the triangle's r_f is the traction rule's)."""
+    """Same damage, tractions, dissipation and failure on a radial path with an unloading
+    and a compression (to round-off: the triangle's r_f is the traction rule's)."""
     laws = [_law(m, tau_c) for m in (ModeMix.TRACTION, ModeMix.ENERGY)]
     n0, s0 = laws[0].normal.onset_opening, laws[0].shear.onset_opening
     r = np.concatenate([np.linspace(0.0, 2.0, 9), np.linspace(2.0, 0.5, 4),
