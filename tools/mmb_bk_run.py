@@ -46,15 +46,18 @@ def main() -> None:
     root = Path(sys.argv[6]) if len(sys.argv) > 6 else Path("mmbbk")
     over = ratio_overrides(beta)
     scene = create_scene("mmb", {**over, **res})
+    c0 = time.process_time()  # with the model's setup
+    model: Any
     if method == "cdbbm":
-        from cdbbm_fx.model import CDBBMModel as Model
+        from cdbbm_fx.model import CDBBMModel
+
+        model = CDBBMModel(scene)
     else:
-        from reference_fem.model import FEMModel as Model
+        from reference_fem.model import FEMModel
 
         _fe_mode_mix(scene.cohesive.mode_mix)
+        model = FEMModel(scene)
     out = root / f"{prof}-{method}-{beta:g}{tag}"
-    c0 = time.process_time()
-    model = Model(scene)
     if method == "fem":
         assert model.config.law.mode_mix is ModeMix.from_name(scene.cohesive.mode_mix)
     r = model.run(out)
