@@ -53,7 +53,7 @@ from enum import Enum
 import numpy as np
 import numpy.typing as npt
 
-from cdbbm_fx.laws.bilinear import MixedModeCriterion, MixedModeLaw
+from cdbbm_fx.laws.bilinear import MixedModeCriterion, MixedModeLaw, ModeMix
 from cdbbm_fx.laws.elastic import ElasticLaw, create_elastic_law
 from cdbbm_fx.scene import Scene, SceneError
 from cdbbm_fx.specimens import CrackPath, PointSupport, Setup
@@ -267,7 +267,7 @@ def _law(scene: Scene, elastic: ElasticLaw, spacing_key: str) -> tuple[MixedMode
             normal_stiffness=kn, shear_stiffness=ks,
             criterion=MixedModeCriterion.from_name(c.criterion),
             compression_after_failure=True, coupled=c.mixed_mode == "coupled",
-            bk_eta=c.bk_eta,
+            bk_eta=c.bk_eta, mode_mix=ModeMix.from_name(c.mode_mix),
         )
     except ValueError as err:
         raise SceneError(

@@ -6,10 +6,6 @@ the profile of :data:`verification.mmb_bk.QUICK` / ``FULL`` at the lever of β, 
 corrected-BK-theory errors (:func:`verification.mmb_bk.compare_mmb_bk`), the run's energy
 per crack area (:func:`verification.mmb_bk.dissipated_toughness`, W − U and booked) and
 the CPU seconds, written to ``OUTROOT/PROFILE-METHOD-BETA[TAG]/cmp.json``.
-
-``reference_fem.config`` builds its law without ``cohesive.mode_mix`` until it passes
-``mode_mix=ModeMix.from_name(c.mode_mix)`` (one line, not ours to edit: issue #15 note in
-``docs/laminates.md``); :func:`_fe_mode_mix` supplies it here and checks it took.
 """
 
 import json
@@ -20,22 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from cdbbm_fx.laws.bilinear import MixedModeLaw, ModeMix
 from cdbbm_fx.scene import create_scene
 from verification.mmb_bk import FULL, QUICK, compare_mmb_bk, dissipated_toughness, ratio_overrides
-
-
-def _fe_mode_mix(mode_mix: str) -> None:
-    """Make ``reference_fem.config`` build its law with ``mode_mix`` (see the docstring)."""
-    import reference_fem.config as cfg
-
-    class _WithModeMix:
-        @staticmethod
-        def from_parameters(**kw: Any) -> MixedModeLaw:
-            kw.setdefault("mode_mix", ModeMix.from_name(mode_mix))
-            return MixedModeLaw.from_parameters(**kw)
-
-    cfg.MixedModeLaw = _WithModeMix  # type: ignore[assignment,misc]
 
 
 def main() -> None:
@@ -55,11 +37,8 @@ def main() -> None:
     else:
         from reference_fem.model import FEMModel
 
-        _fe_mode_mix(scene.cohesive.mode_mix)
         model = FEMModel(scene)
     out = root / f"{prof}-{method}-{beta:g}{tag}"
-    if method == "fem":
-        assert model.config.law.mode_mix is ModeMix.from_name(scene.cohesive.mode_mix)
     r = model.run(out)
     cpu = time.process_time() - c0
     keys = ("delta", "load", "crack_length", "external_work", "elastic_energy",

@@ -103,9 +103,7 @@ of its work ratio). With the runs' own energy the corrected theory met them (β 
 −1.7 %, branch within 3.2 %): LEFM held with the law's toughness. The energy mode mix
 gives each spring G_c of its own dissipation ratio, and the energy per area is G_c(β).
 
-The FE reference takes ``cohesive.mode_mix`` only once ``reference_fem/config.py::_law``
-passes it (``docs/laminates.md``, "Wiring the FE reference"); ``tools/mmb_bk_run.py``
-supplies it for the FE runs above and checks that it took.
+Both methods take ``cohesive.mode_mix`` from the scene (the one law module).
 """
 
 from __future__ import annotations

@@ -236,9 +236,6 @@ def test_scene_parameter_selects_the_rule_and_bad_input_fails_before_any_mesh():
         ModeMix.from_name("Energy")
 
 
-@pytest.mark.xfail(strict=True, reason="reference_fem/config.py::_law does not pass "
-                   "mode_mix=ModeMix.from_name(c.mode_mix) yet (another engineer's file; "
-                   "the one line is in docs/laminates.md): remove this marker with it")
 def test_the_fe_reference_builds_the_scene_mode_mix():
     from reference_fem.config import create_fem_config
 
