@@ -2,9 +2,10 @@
 """A ply with the BK criterion under ``mpiexec -n 2``: the serial result to 1e-6 (issue #15).
 
 The FE reference on a coarse MMB (mixed mode, so BK's mode ratio matters) with the
-criterion law; the CDBBM with the coupled law on a coarse DCB and on a coarse MMB whose
-lever's two load points the partition puts on different ranks (the narrower columns of
-``mesh.fine_dx`` on the crack path move the cut left of mid-span). Skips on one rank.
+criterion law (with the coupled law: a known drift, slow); the CDBBM with the coupled law
+(both mode mixes) on a coarse DCB and on a coarse MMB whose lever's two load points the
+partition puts on different ranks (the narrower columns of ``mesh.fine_dx`` on the crack
+path move the cut left of mid-span). Skips on one rank.
 """
 
 from mpi4py import MPI
@@ -36,6 +37,21 @@ def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, cas
     assert serial[-1]["dissipated_energy"] > 0.0  # the interface did soften
 
 
+#: measured on 2 ranks (fem.steps = 30): the FE's coupled law drifts from the serial run as
+#: the zone grows, traction mode mix 1.1e-6 of the largest dissipated energy, energy mode
+#: mix 1.8e-4 of the largest delta (the serial Woodbury path against the parallel direct
+#: one, Newton accepted at fem.tolerance = 1e-8; not understood yet, issue #15)
+_FE_COUPLED_DRIFT = [pytest.mark.slow,
+                     pytest.mark.xfail(strict=True, reason="the FE coupled law on 2 ranks "
+                                       "drifts from serial beyond 1e-6 (issue #15)")]
+
+
 @pytest.mark.mpi
-def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial):
-    fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30}))
+@pytest.mark.parametrize("more", [
+    {},
+    pytest.param({"cohesive.mixed_mode": "coupled"}, marks=_FE_COUPLED_DRIFT),
+    pytest.param({"cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy"},
+                 marks=_FE_COUPLED_DRIFT),
+])
+def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial, more):
+    fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30, **more}))
