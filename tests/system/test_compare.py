@@ -145,8 +145,11 @@ def test_an_interrupted_study_continues_where_it_stopped(tmp_path):
     import signal
 
     out = tmp_path / "study"
+    # the second run is long (2000 steps, a few seconds) so that the interrupt lands in it
+    # even on a loaded machine, where the short runs and the plots could finish before
+    # this test reads the first progress line
     args = [sys.executable, "-m", "cdbbm_fx.cli", "compare", "dcb", "--method", "cdbbm",
-            "--sweep", "loading.steps=20,30,40", "--set", "mesh.dx=1.0", "--set",
+            "--sweep", "loading.steps=20,2000,40", "--set", "mesh.dx=1.0", "--set",
             "mesh.dy=0.5", "--jobs", "1", "--out", str(out)]
     # SIGINT's default action in the child even when pytest itself runs with SIGINT
     # ignored (a background job of a non-interactive shell), which Python would inherit
