@@ -6,6 +6,24 @@ from mpi4py import MPI
 import numpy as np
 import pytest
 
+#: Relative tolerances of a resumed run against the uninterrupted one under MPI: the load
+#: carries ~7 digits there (penalty reaction, the parallel solve's round-off).
+RESUME_TOLERANCES = {"delta": 1e-8, "elastic_energy": 1e-8, "dissipated_energy": 1e-8,
+                     "load": 1e-6}
+
+
+def assert_resumed_history_matches(resumed, full, tolerances=None):
+    """A resumed run's history rows equal the uninterrupted run's, row by row.
+
+    Counts and times exactly; the quantities of ``tolerances`` (key: relative tolerance,
+    default :data:`RESUME_TOLERANCES`) to that tolerance.
+    """
+    for got, want in zip(resumed, full, strict=True):
+        for key in ("crack_length", "damaged_springs", "failed_springs", "time"):
+            assert got[key] == want[key]
+        for key, tol in (tolerances or RESUME_TOLERANCES).items():
+            assert abs(got[key] - want[key]) <= tol * max(abs(want[key]), 1e-12), (key, got)
+
 
 def _parallel_matches_serial(create_model, scene, parallel=None):
     """Run ``scene`` on all ranks and on rank 0 alone; check the histories agree.

@@ -4,11 +4,11 @@
 A coarse laminate MMB (its springs are sheared and opened, so the mode-II ledger the rule
 keeps in ``CohesiveState.failure_energy`` matters) with a checkpoint every 5 steps runs to
 its end (19 steps with its cuts, springs softening from step 11, failing at 19); a copy
-marked interrupted resumes from the last checkpoint (step 15) and must repeat the rest
-(tolerances of ``test_resume_mpi.py``: the load carries ~7 digits). Serial only: under
-two ranks a resumed run's dissipation differs by 1.2–1.3e-8 (relative) with either mode
-mix (measured; the MPI solve path's iterative tolerance, not the law), above the 1e-8
-kept here. ``test_laminate_mpi.py`` compares the law's parallel run with its serial one.
+marked interrupted resumes from the last checkpoint (step 15) and must repeat the rest to
+1e-12 (issue #14's serial resume). Serial only: under two ranks a resumed run's
+dissipation differs by 1.2–1.3e-8 (relative) with either mode mix (measured; the MPI
+solve path's iterative tolerance, not the law), above the 1e-8 of ``test_resume_mpi.py``.
+``test_laminate_mpi.py`` compares the law's parallel run with its serial one.
 """
 
 import json
@@ -18,6 +18,8 @@ import pytest
 
 from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
+
+from .conftest import RESUME_TOLERANCES, assert_resumed_history_matches
 
 MMB_ENERGY = {"material.model": "orthotropic", "cohesive.criterion": "bk",
               "cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy",
@@ -47,9 +49,6 @@ def test_energy_mode_mix_resumes_from_its_checkpoint(tmp_path):
     (part / "summary.json").write_text(json.dumps({**summary, "status": "interrupted"}))
     resumed = CDBBMModel(scene, comm).run(part, resume=True)
     assert resumed.summary["resumed_from_step"] == ck
-    for got, want in zip(resumed.history, full.history, strict=True):
-        for key in ("crack_length", "damaged_springs", "failed_springs", "time"):
-            assert got[key] == want[key]
-        for key, tol in (("delta", 1e-8), ("elastic_energy", 1e-8),
-                         ("dissipated_energy", 1e-8), ("load", 1e-6)):
-            assert abs(got[key] - want[key]) <= tol * max(abs(want[key]), 1e-12), (key, got)
+    # serial: the uninterrupted run to 1e-12 (issue #14), the counts exactly
+    assert_resumed_history_matches(resumed.history, full.history,
+                                   dict.fromkeys(RESUME_TOLERANCES, 1e-12))

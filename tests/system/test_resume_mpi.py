@@ -15,6 +15,8 @@ import pytest
 from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
 
+from .conftest import assert_resumed_history_matches
+
 OVER = {"mesh.dx": 0.5, "mesh.dy": 0.25, "loading.steps": 12, "loading.max_delta": 0.6,
         "output.checkpoint_every": 5}
 
@@ -37,10 +39,5 @@ def test_dcb_resumes_from_its_checkpoint(tempdir):
     resumed = CDBBMModel(scene).run(part, resume=True)
     assert resumed.summary["resumed_from_step"] == 10
     assert [r["step"] for r in resumed.history] == list(range(1, 13))
-    for got, want in zip(resumed.history, full.history, strict=True):
-        for key in ("crack_length", "damaged_springs", "failed_springs", "time"):
-            assert got[key] == want[key]
-        for key, tol in (("delta", 1e-8), ("elastic_energy", 1e-8),
-                         ("dissipated_energy", 1e-8), ("load", 1e-6)):
-            assert abs(got[key] - want[key]) <= tol * max(abs(want[key]), 1e-12), (key, got)
+    assert_resumed_history_matches(resumed.history, full.history)
     assert np.isfinite(resumed.summary["peak_load"])
