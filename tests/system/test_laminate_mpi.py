@@ -50,8 +50,7 @@ _FE_COUPLED_DRIFT = [pytest.mark.slow,
 @pytest.mark.parametrize("more", [
     {},
     pytest.param({"cohesive.mixed_mode": "coupled"}, marks=_FE_COUPLED_DRIFT),
-    pytest.param({"cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy"},
-                 marks=_FE_COUPLED_DRIFT),
+    {"cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy"},
 ])
 def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial, more):
     fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30, **more}))
