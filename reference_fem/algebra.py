@@ -48,7 +48,16 @@ from cdbbm_fx.laws.bilinear import CohesiveState
 
 from .interface import InterfaceSprings, SpringResponse
 
-__all__ = ["COUPLED_MAX_PAIRS", "PairSystem", "create_pair_matrix"]
+__all__ = ["CONDENSED", "COUPLED_MAX_PAIRS", "MAX_PAIRS", "FullStep", "PairSystem",
+           "create_pair_matrix"]
+
+#: Serial runs iterate in the condensed space of the changed pairs
+#: (:mod:`reference_fem.condensed`); False: on u, with the Woodbury updates below.
+CONDENSED = True
+
+#: Changed pairs above which the diagonal laws' Woodbury update refactorizes (module
+#: docstring).
+MAX_PAIRS = 24
 
 #: Changed pairs above which the coupled law's Woodbury update refactorizes (0: factorize
 #: at every Newton iteration, the direct path). Measured on the MMB at dx = 0.125 mm
@@ -158,7 +167,7 @@ class PairSystem:
         self.fhat_norm = fhat.x.petsc_vec.norm()
         self.timings = {"springs": 0.0, "residual": 0.0, "assemble": 0.0, "factorize": 0.0,
                         "solve": 0.0}
-        self.solves = 0
+        self._solves = 0
         # serial: the LU of an earlier operator and a Woodbury update of the pairs changed
         # since (module docstring); the coupled law's full 2×2 blocks by CoupledPairSolver
         self.lowrank: Any = None
@@ -166,18 +175,21 @@ class PairSystem:
         self._factorizations = 0  # of the direct path (the Woodbury path counts its own)
         self._refactor = False  # the direct path: the operator changed since its LU
         self._pending: npt.NDArray[np.float64] | None = None  # the Woodbury path's entries
-        if V.mesh.comm.size == 1 and (COUPLED_MAX_PAIRS or not springs.law.coupled):
-            from cdbbm_fx.solve.lowrank import SpringDirections, SpringLowRankSolver
+        self.condensed: Any = None  # serial: the condensed Newton (reference_fem.condensed)
+        if V.mesh.comm.size == 1 and CONDENSED:
+            from cdbbm_fx.solve.system import create_lu_ksp
+
+            from .condensed import CondensedPairs
+
+            self.condensed = CondensedPairs(
+                self, self.pair_directions(),
+                create_lu_ksp(V.mesh.comm, prefix=prefix, lu_package=lu_package))
+        elif V.mesh.comm.size == 1 and (COUPLED_MAX_PAIRS or not springs.law.coupled):
+            from cdbbm_fx.solve.lowrank import SpringLowRankSolver
 
             from .lowrank import CoupledPairSolver
 
-            ls, ln, us, un = springs.pair_dofs_arrays()
-            free = ~constrained
-            dofs = np.column_stack([ln, un, ls, us]).astype(np.int64)
-            one = np.ones(ln.size)
-            normal = np.column_stack([-one * free[ln], one * free[un], 0 * one, 0 * one])
-            shear = np.column_stack([0 * one, 0 * one, -one * free[ls], one * free[us]])
-            directions = SpringDirections(dofs, normal, shear)
+            directions = self.pair_directions()
             if springs.law.coupled:
                 self.lowrank = CoupledPairSolver(
                     V.mesh.comm, directions, prefix=prefix, lu_package=lu_package,
@@ -185,8 +197,41 @@ class PairSystem:
             else:
                 self.lowrank = SpringLowRankSolver(
                     V.mesh.comm, directions, prefix=prefix, lu_package=lu_package,
-                    batched=True)
+                    max_springs=MAX_PAIRS, batched=True)
         self._fhat_solution: npt.NDArray[np.float64] | None = None  # A_0⁻¹ f̂
+
+    def pair_directions(self) -> Any:
+        """Every pair's unit opening directions on its four DOFs (fixed DOFs zero).
+
+        A :class:`~cdbbm_fx.solve.lowrank.SpringDirections`: DOFs ``(lower normal, upper
+        normal, lower shear, upper shear)``, ``δ_n = normal · u``, ``δ_s = shear · u``.
+        """
+        from cdbbm_fx.solve.lowrank import SpringDirections
+
+        ls, ln, us, un = self.springs.pair_dofs_arrays()
+        free = ~self.constrained
+        dofs = np.column_stack([ln, un, ls, us]).astype(np.int64)
+        one = np.ones(ln.size)
+        normal = np.column_stack([-one * free[ln], one * free[un], 0 * one, 0 * one])
+        shear = np.column_stack([0 * one, 0 * one, -one * free[ls], one * free[us]])
+        return SpringDirections(dofs, normal, shear)
+
+    def step(self, u: Any, state: CohesiveState, functional: Any) -> Any:
+        """The iterate space of one Newton solve from ``u`` (:mod:`reference_fem.newton`).
+
+        Serial runs iterate on the condensed coefficients
+        (:class:`~reference_fem.condensed.CondensedStep`), others on u itself.
+
+        Args:
+            u: Displacement Function at the start (the solve's end on return).
+            state: Converged cohesive history.
+            functional: The constraint's vector c (a Function), None for f̂.
+        """
+        if self.condensed is not None:
+            from .condensed import CondensedStep
+
+            return CondensedStep(self.condensed, u, state, functional)
+        return FullStep(self, u, functional)
 
     def evaluate(self, u: Any, state: CohesiveState) -> SpringResponse:
         """Spring response at ``u`` (local array with ghosts) from the converged ``state``."""
@@ -321,28 +366,42 @@ class PairSystem:
             self.ksp.solve(rhs.x.petsc_vec, out.x.petsc_vec)
             ok = int(self.ksp.getConvergedReason()) > 0  # type: ignore[call-overload]
         out.x.scatter_forward()
-        self.solves += 1
+        self._solves += 1
         self.timings["solve"] += time.perf_counter() - t
         finite = bool(np.all(np.isfinite(out.x.array)))
         return bool(_all_ranks(self.V.mesh.comm, ok and finite))
 
     @property
     def factorizations(self) -> int:
-        """LU factorizations so far (of the Woodbury reference, or of every operator)."""
+        """LU factorizations so far (of the references, or of every operator)."""
+        if self.condensed is not None:
+            return int(self.condensed.factorizations)
         return int(self.lowrank.factorizations if self.lowrank is not None
                    else self._factorizations)
+
+    @property
+    def solves(self) -> int:
+        """Linear solves so far (two per Newton iteration; condensed: in its space)."""
+        return int(self.condensed.solves if self.condensed is not None else self._solves)
 
     def solver_state(self) -> dict[str, npt.NDArray[Any]]:
         """What a resumed run needs to solve as this one goes on, for a checkpoint.
 
-        The Woodbury path's factorized reference and update; empty otherwise.
+        The condensed reference or the Woodbury path's factorized reference and update;
+        empty otherwise.
         """
+        if self.condensed is not None:
+            return self.condensed.state()
         if self.lowrank is None:
             return {}
         return self.lowrank.update_state()
 
     def restore_solver(self, state: Any) -> None:
         """Rebuild :meth:`solver_state` (a resumed run continues bit for bit, serial)."""
+        if self.condensed is not None:
+            if "condensed_blocks" in state:
+                self.condensed.replay(state)
+            return
         if self.lowrank is None or "ref_normal" not in state:
             return
         t = time.perf_counter()
@@ -370,8 +429,72 @@ class PairSystem:
         self.ksp.destroy()
         if self.lowrank is not None:
             self.lowrank.destroy()
+        if self.condensed is not None:
+            self.condensed.ksp.destroy()
         self.A.destroy()
         self.Kb.destroy()
+
+
+class FullStep:
+    """One Newton solve of :func:`reference_fem.newton.solve_step` on u itself.
+
+    The interface of :class:`~reference_fem.condensed.CondensedStep` on the
+    displacement Function (local arrays with ghosts) and the system's solves.
+
+    Args:
+        system: The pair system.
+        u: Displacement Function (the iterate, updated in place).
+        functional: The constraint's vector c (a Function), None for f̂.
+    """
+
+    def __init__(self, system: PairSystem, u: Any, functional: Any) -> None:
+        self.system, self.u = system, u
+        self._c = (system.fhat if functional is None else functional).x.petsc_vec
+        self.fhat_norm = system.fhat_norm
+        self._r: Any = None
+
+    def iterate(self) -> npt.NDArray[np.float64]:
+        """The current iterate (a copy of the local array)."""
+        return self.u.x.array.copy()
+
+    def set_iterate(self, x: npt.NDArray[np.float64]) -> None:
+        """Move to the iterate ``x``."""
+        self.u.x.array[:] = x
+
+    def measure(self) -> float:
+        """``cᵀu`` at the iterate (mm or -)."""
+        return float(self._c.dot(self.u.x.petsc_vec))
+
+    def evaluate(self, state: CohesiveState) -> SpringResponse:
+        """The springs at the iterate."""
+        return self.system.evaluate(self.u, state)
+
+    def residual(self, lam: float, resp: SpringResponse) -> float:
+        """The residual at the iterate (kept for :meth:`solve`); its norm (N)."""
+        self._r, norm = self.system.residual(self.u, lam, resp)
+        return norm
+
+    def openings(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Openings of every pair at the iterate (mm)."""
+        return self.system.springs.openings(self.u.x.array)
+
+    def assemble_operator(self, resp: SpringResponse,
+                          normal: npt.NDArray[np.float64] | None = None,
+                          shear: npt.NDArray[np.float64] | None = None) -> None:
+        """:meth:`PairSystem.assemble_operator`."""
+        self.system.assemble_operator(resp, normal, shear)
+
+    def solve(self) -> tuple[bool, Any, Any, float, float]:
+        """``a = A⁻¹f̂``, ``b = A⁻¹r`` (local arrays), ``cᵀa``, ``cᵀb``; whether both solved."""
+        system = self.system
+        a, b = system.sol_a, system.sol_b
+        if not (system.solve(system.fhat, a) and system.solve(self._r, b)):
+            return False, None, None, 0.0, 0.0
+        return (True, a.x.array, b.x.array, float(self._c.dot(a.x.petsc_vec)),
+                float(self._c.dot(b.x.petsc_vec)))
+
+    def finish(self) -> None:
+        """Nothing: u is the iterate."""
 
 
 def _all_ranks(comm: Any, flag: bool) -> bool:

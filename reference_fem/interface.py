@@ -316,7 +316,14 @@ class InterfaceSprings:
         Returns:
             The response.
         """
-        dn, ds = self.openings(u)
+        return self.evaluate_openings(*self.openings(u), state)
+
+    def evaluate_openings(self, dn: FloatArray, ds: FloatArray,
+                          state: CohesiveState) -> SpringResponse:
+        """:meth:`evaluate` at given openings ``(delta_n, delta_s)`` of every pair (mm).
+
+        The condensed solve (:mod:`reference_fem.condensed`) knows the openings, not u.
+        """
         n = self.size
         area = self.pairs.area_cohesive
         c = self.cohesive

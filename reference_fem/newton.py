@@ -231,10 +231,9 @@ def solve_step(
     """
     springs = system.springs
     alpha, beta, gamma = constraint.alpha, constraint.beta, constraint.gamma
-    c_vec = (system.fhat if constraint.functional is None
-             else constraint.functional).x.petsc_vec
-    resp = system.evaluate(u, state)
-    r, rn = system.residual(u, lam, resp)
+    space = system.step(u, state, constraint.functional)
+    resp = space.evaluate(state)
+    rn = space.residual(lam, resp)
     n = springs.size
     flips = np.zeros(n, dtype=np.int32)
     chord = np.zeros(n, dtype=np.bool_)
@@ -244,12 +243,11 @@ def solve_step(
     contact_steps = 0
     contact_moving = False
     history: list[float] = []
-    a, b = system.sol_a, system.sol_b
     reason = "maximum iterations"
     for it in range(max_iterations + 1):
-        V = float(c_vec.dot(u.x.petsc_vec))
+        V = space.measure()
         g = alpha * V + beta * lam - gamma
-        f_ref = max(abs(lam) * system.fhat_norm, force_floor)
+        f_ref = max(abs(lam) * space.fhat_norm, force_floor)
         # The initial mismatch g0 (the increment asked for) is the scale of g; the terms
         # of g only bound its round-off (they cancel in the dissipation constraint).
         if it == 0:
@@ -261,6 +259,7 @@ def solve_step(
             reason = "non-finite residual"
             break
         if rn <= tolerance * f_ref and abs(g) <= tolerance * g_ref:
+            space.finish()
             return StepOutcome(True, lam, it, rn, resp, secant_all, line_searches, "converged")
         history.append(rn)
         if (it >= STAGNATION_WINDOW + 2 and not contact_moving
@@ -269,36 +268,35 @@ def solve_step(
             break
         if it == max_iterations:
             break
-        openings = springs.openings(u.x.array)
+        openings = space.openings()
         if secant_all:
-            system.assemble_operator(resp, resp.normal_secant, resp.shear_secant)
+            space.assemble_operator(resp, resp.normal_secant, resp.shear_secant)
         elif prev is not None and np.any(chord):
             kn, ks = _chord_stiffness(resp, openings, prev, chord)
-            system.assemble_operator(resp, kn, ks)
+            space.assemble_operator(resp, kn, ks)
         else:
-            system.assemble_operator(resp)
-        if not (system.solve(system.fhat, a) and system.solve(r, b)):
+            space.assemble_operator(resp)
+        ok, a, b, fa, fb = space.solve()
+        if not ok:
             if secant_all:
                 reason = "linear solve failed"
                 break
             secant_all = True
             continue
-        fa = float(c_vec.dot(a.x.petsc_vec))
-        fb = float(c_vec.dot(b.x.petsc_vec))
         dlam = bordered_increment(g, alpha, beta, fa, fb)
         if dlam is None:
             reason = "singular constraint"
             break
-        du = dlam * a.x.array - b.x.array
-        base = u.x.array.copy()
+        du = dlam * a - b
+        base = space.iterate()
         s, best = 1.0, None
         changed_full = np.zeros(n, dtype=np.bool_)
         # The predictor, and chord steps (a secant method on the kinks), are taken whole.
         full = it == 0 or _any_ranks(system, bool(np.any(chord)))
         for k_ls in range(MAX_LINE_SEARCH + 1):
-            u.x.array[:] = base + s * du
-            trial = system.evaluate(u, state)
-            _, rnt = system.residual(u, lam + s * dlam, trial)
+            space.set_iterate(base + s * du)
+            trial = space.evaluate(state)
+            rnt = space.residual(lam + s * dlam, trial)
             if k_ls == 0:
                 changed_full = _softening_changed(trial, resp)
                 # Only the contact set changed: a semi-smooth (active-set) Newton step,
@@ -332,13 +330,14 @@ def solve_step(
             system, bool(np.all((new.regime & 4) == (resp.regime & 4))))
         prev = (resp, openings)
         resp = new
-        u.x.array[:] = base + s * du
+        space.set_iterate(base + s * du)
         lam = lam + s * dlam
-        r, rn = system.residual(u, lam, resp)
+        rn = space.residual(lam, resp)
         flips += changed
         chord |= flips >= 2
         if _any_ranks(system, bool(np.any(resp.cohesive.newly_failed))):
             state = latch_failures(state, resp.trial, resp.cohesive.newly_failed)
-            resp = system.evaluate(u, state)
-            r, rn = system.residual(u, lam, resp)
+            resp = space.evaluate(state)
+            rn = space.residual(lam, resp)
+    space.finish()
     return StepOutcome(False, lam, it, rn, resp, secant_all, line_searches, reason)

@@ -78,6 +78,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from cdbbm_fx.solve.lowrank import spring_blocks
 from cdbbm_fx.solve.system import SubBlockSystem, TermTimer, create_lu_ksp
 from cdbbm_fx.subblocks.kinematics import NUM_UNKNOWNS
 
@@ -734,11 +735,7 @@ class CondensedSpace:
         cols[1::2] = cols[0::2] + 1
         w = self._W[rows, : c.size] @ c
         F = self._W[np.ix_(rows, cols)]
-        C = np.zeros((2 * r, 2 * r))
-        i = np.arange(r)
-        C[2 * i, 2 * i], C[2 * i, 2 * i + 1] = dkn, kns
-        C[2 * i + 1, 2 * i], C[2 * i + 1, 2 * i + 1] = ksn, dks
-        return rows, cols, w, F, C
+        return rows, cols, w, F, spring_blocks(dkn, dks, kns, ksn)
 
     def _correction(self, c: npt.NDArray[np.float64], cohesive: Any,
                     extra: LowRankTerms) -> npt.NDArray[np.float64]:

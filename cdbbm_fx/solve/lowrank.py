@@ -37,7 +37,49 @@ from cdbbm_fx.solve.system import create_lu_ksp
 from cdbbm_fx.subblocks.kinematics import displacement_modes
 from cdbbm_fx.subblocks.springs import NUM_UNKNOWNS, SpringSet
 
-__all__ = ["SpringDirections", "SpringLowRankSolver", "compute_spring_directions"]
+__all__ = ["SpringDirections", "SpringLowRankSolver", "compute_spring_directions",
+           "solve_columns", "spring_blocks"]
+
+
+def spring_blocks(dkn: npt.NDArray[np.float64], dks: npt.NDArray[np.float64],
+                  kns: npt.NDArray[np.float64], ksn: npt.NDArray[np.float64]
+                  ) -> npt.NDArray[np.float64]:
+    """The Woodbury update's C for r springs' 2×2 blocks, interleaved (2r, 2r) [N/mm].
+
+    Row and column 2i are spring i's normal force and opening, 2i + 1 its shear ones:
+    ``[[Δk_n, k_ns], [k_sn, Δk_s]]`` per spring (``k_ns = ∂f_n/∂δ_s``), zero elsewhere.
+    """
+    r = dkn.size
+    C = np.zeros((2 * r, 2 * r))
+    i = np.arange(r)
+    C[2 * i, 2 * i], C[2 * i, 2 * i + 1] = dkn, kns
+    C[2 * i + 1, 2 * i], C[2 * i + 1, 2 * i + 1] = ksn, dks
+    return C
+
+
+def solve_columns(ksp: Any, E: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """``A⁻¹ E`` for dense columns ``E`` (n, j) with the LU of a set-up serial ``ksp``.
+
+    One multiple-right-hand-side solve (``MatMatSolve``).
+
+    Raises:
+        RuntimeError: If the solution is not finite.
+    """
+    from petsc4py import PETSc
+
+    n, j = E.shape
+    B = PETSc.Mat().createDense((n, j), comm=PETSc.COMM_SELF)
+    B.setUp()
+    B.getDenseArray()[:] = E
+    B.assemble()
+    X = B.duplicate()
+    ksp.getPC().getFactorMatrix().matSolve(B, X)
+    Z = np.array(X.getDenseArray(readonly=True), copy=True)
+    B.destroy()
+    X.destroy()
+    if not np.all(np.isfinite(Z)):
+        raise RuntimeError("LU solve of the spring columns is not finite")
+    return Z
 
 
 class SpringDirections:
@@ -186,8 +228,6 @@ class SpringLowRankSolver:
             self._count += 1
 
     def _add_springs_batched(self, new: npt.NDArray[np.int64]) -> None:
-        from petsc4py import PETSc
-
         d, m = self.directions, self.max_springs
         if new.size == 0:
             return
@@ -198,17 +238,7 @@ class SpringLowRankSolver:
         for k, s in enumerate(new):
             np.add.at(E[:, 2 * k], d.dofs[s], d.normal[s])
             np.add.at(E[:, 2 * k + 1], d.dofs[s], d.shear[s])
-        B = PETSc.Mat().createDense((n, j), comm=PETSc.COMM_SELF)
-        B.setUp()
-        B.getDenseArray()[:] = E
-        B.assemble()
-        X = B.duplicate()
-        self.ksp.getPC().getFactorMatrix().matSolve(B, X)
-        Z = np.array(X.getDenseArray(readonly=True), copy=True)
-        B.destroy()
-        X.destroy()
-        if not np.all(np.isfinite(Z)):
-            raise RuntimeError("LU solve of the spring columns is not finite")
+        Z = solve_columns(self.ksp, E)
         self.batches.append(int(new.size))
         for k, s in enumerate(new):
             self._Zbuf[:, self._count] = Z[:, 2 * k]
