@@ -37,7 +37,8 @@ Robustness:
   steps (a secant iteration on kinks need not decrease :math:`\|r\|` monotonically) and
   contact-only steps.
 * A spring that fails in an accepted iterate stays failed for the rest of the step
-  (:func:`latch_failures`).
+  (:func:`latch_failures`); an iterate whose history the law rejects (a wild predictor
+  that fails the whole ligament) stops the solve, which is then cut.
 * Convergence: :math:`\|r\|_2 \le \mathrm{tol}\cdot\max(|\lambda|\,\|\hat f\|, F_0)` and
   :math:`|g| \le \mathrm{tol}\cdot|g_0|`, with :math:`g_0` the mismatch at the start of the
   step (the increment asked for).
@@ -336,7 +337,16 @@ def solve_step(
         flips += changed
         chord |= flips >= 2
         if _any_ranks(system, bool(np.any(resp.cohesive.newly_failed))):
-            state = latch_failures(state, resp.trial, resp.cohesive.newly_failed)
+            try:
+                latched: CohesiveState | None = latch_failures(
+                    state, resp.trial, resp.cohesive.newly_failed)
+            except ValueError:  # a wild iterate (a singular predictor): not a history
+                latched = None
+            if not _all_ranks(system, latched is not None):
+                reason = "invalid spring history"
+                break
+            assert latched is not None
+            state = latched
             resp = space.evaluate(state)
             rn = space.residual(lam, resp)
     space.finish()

@@ -1,13 +1,15 @@
 # SPDX-License-Identifier: MIT
-"""The FE reference with the coupled law keeps its LU: Woodbury updates of full 2×2 blocks.
+"""The FE reference with the coupled law keeps its LU: condensed and Woodbury paths.
 
 The coupled law's consistent tangent has normal–shear cross terms, so a changed pair is a
-non-symmetric 2×2 block (:mod:`reference_fem.lowrank`). The coarse coupled MMB of
-``test_fem_mmb.py`` with 30 nominal steps up to Δ = 0.9 mm (39 steps, 266 Newton
-iterations, past the peak, four pair failures, 15 opening steps; about 4 s CPU a run) on
-the Woodbury path and on the direct path (``COUPLED_MAX_PAIRS = 0``, an LU every Newton
-iteration): the same steps, the same failures, loads within 1e-6 of the peak (measured
-7e-11), and 17 factorizations instead of 267 (3.2 against 5.2 s CPU).
+non-symmetric 2×2 block. The coarse coupled MMB of ``test_fem_mmb.py`` with 30 nominal
+steps up to Δ = 0.9 mm (39 steps, 266 Newton iterations, past the peak, four pair
+failures, 15 opening steps; a few s CPU a run) on three paths: the serial default, the
+Newton condensed onto the changed pairs (:mod:`reference_fem.condensed`); the Woodbury
+update on u (``CONDENSED = False``, :mod:`reference_fem.lowrank`); and the direct path
+(``COUPLED_MAX_PAIRS = 0`` too, an LU every Newton iteration). The same steps, the same
+failures, loads within 1e-6 of the peak, and 17 factorizations (Woodbury) or 1
+(condensed) instead of 267.
 """
 
 import json
@@ -38,16 +40,18 @@ def runs(tmp_path_factory):
     if MPI.COMM_WORLD.size > 1:
         pytest.skip("the Woodbury path is serial")
     scene = create_scene("mmb", SHORT_COUPLED)
-    folder = tmp_path_factory.mktemp("coupled") / "woodbury"
-    woodbury = FEMModel(scene, MPI.COMM_SELF).run(folder)
+    folder = tmp_path_factory.mktemp("coupled") / "condensed"
+    condensed = FEMModel(scene, MPI.COMM_SELF).run(folder)
     with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(algebra, "CONDENSED", False)
+        woodbury = FEMModel(scene, MPI.COMM_SELF).run(folder.parent / "woodbury")
         mp.setattr(algebra, "COUPLED_MAX_PAIRS", 0)
         direct = FEMModel(scene, MPI.COMM_SELF).run(None)
-    return scene, folder, woodbury, direct
+    return scene, folder, woodbury, direct, condensed
 
 
 def test_coupled_path_does_not_refactorize_every_iteration(runs):
-    _, _, woodbury, direct = runs
+    _, _, woodbury, direct, _ = runs
     w, d = woodbury.summary, direct.summary
     assert w["status"] == d["status"] == "completed"
     assert w["newton_iterations"] == d["newton_iterations"] > 100
@@ -59,29 +63,52 @@ def test_coupled_path_does_not_refactorize_every_iteration(runs):
 
 
 def test_coupled_woodbury_path_follows_the_direct_path(runs):
-    _, _, woodbury, direct = runs
+    _, _, woodbury, direct, _ = runs
+    _assert_same_path(woodbury, direct)
+
+
+def test_condensed_path_follows_the_direct_path(runs):
+    # one factorization (the reference of the probe's start: no pair is ever dropped on
+    # this short run). The accepted steps are the same; a wild predictor (85 pairs
+    # failed at once, step 30) stops at once on its rejected history instead of
+    # stagnating for 12 iterations, so there are fewer iterations in rejected attempts
+    _, _, _, direct, condensed = runs
+    c = condensed.summary
+    assert c["status"] == "completed"
+    assert c["factorizations"] == 1
+    assert c["linear_solves"] <= direct.summary["linear_solves"]
+    _assert_same_path(condensed, direct, iterations=False)
+
+
+def _assert_same_path(woodbury, direct, iterations=True):
     assert len(woodbury.history) == len(direct.history)
     assert [r["failed_springs"] for r in woodbury.history] == [
         r["failed_springs"] for r in direct.history]
-    assert [r["iterations"] for r in woodbury.history] == [
-        r["iterations"] for r in direct.history]
+    if iterations:
+        assert [r["iterations"] for r in woodbury.history] == [
+            r["iterations"] for r in direct.history]
     assert woodbury.history[-1]["failed_springs"] >= 3  # past the peak, cracking
     a, b = _history(woodbury), _history(direct)
     assert np.max(np.abs(a - b), axis=0)[1] <= 1e-6 * np.max(np.abs(b[:, 1]))
     assert np.all(np.max(np.abs(a - b), axis=0) <= 1e-6 * np.max(np.abs(b), axis=0))
 
 
-def test_coupled_woodbury_path_resumes_bit_for_bit(runs):
-    # the checkpoint keeps the factorized reference with its cross terms and the update's
-    # pairs; a resume refactorizes it and replays the same column batches
-    scene, folder, woodbury, _ = runs
-    assert woodbury.summary["checkpoint"]["step"] == 30 < len(woodbury.history)
-    part = folder.parent / "part"
-    shutil.copytree(folder, part)
+@pytest.mark.parametrize("path", ["woodbury", "condensed"])
+def test_coupled_paths_resume_bit_for_bit(runs, path):
+    # Woodbury: the checkpoint keeps the factorized reference with its cross terms and
+    # the update's pairs; condensed: the reference's blocks, its state column and the
+    # batches of pairs. A resume refactorizes and replays the same column batches.
+    scene, folder, woodbury, _, condensed = runs
+    run = {"woodbury": woodbury, "condensed": condensed}[path]
+    assert run.summary["checkpoint"]["step"] == 30 < len(run.history)
+    part = folder.parent / f"part-{path}"
+    shutil.copytree(folder.parent / path, part)
     status = json.loads((part / "summary.json").read_text())
     (part / "summary.json").write_text(json.dumps({**status, "status": "interrupted"}))
-    resumed = FEMModel(scene, MPI.COMM_SELF).run(part, resume=True)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(algebra, "CONDENSED", path == "condensed")
+        resumed = FEMModel(scene, MPI.COMM_SELF).run(part, resume=True)
     assert resumed.summary["resumed_from_step"] == 30
-    a, b = _history(resumed), _history(woodbury)
+    a, b = _history(resumed), _history(run)
     assert a.shape == b.shape
     assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b))

@@ -6,6 +6,7 @@ from mpi4py import MPI
 
 import numpy as np
 
+import reference_fem.algebra as algebra
 from cdbbm_fx.scene import create_scene
 from reference_fem.config import create_fem_config
 from reference_fem.lowrank import CoupledPairSolver
@@ -30,9 +31,10 @@ def _direct(system, A, b):
     return x.array.copy()
 
 
-def test_coupled_update_solves_the_changed_operator(serial_only):
+def test_coupled_update_solves_the_changed_operator(serial_only, monkeypatch):
     """A reference with cross terms, then some pairs softened with new, unequal cross
     terms and one failed: the update solves the operator assembled with them."""
+    monkeypatch.setattr(algebra, "CONDENSED", False)  # the Woodbury update on u
     pb = create_problem(create_fem_config(create_scene("mmb", SMALL)), MPI.COMM_SELF)
     system, springs = pb.system, pb.springs
     solver = system.lowrank
