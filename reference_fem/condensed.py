@@ -95,9 +95,11 @@ FORCE_TOLERANCE = 1e-12
 class _Reference:
     """The factorized reference operator and its columns (one per :meth:`rebuild`)."""
 
-    def __init__(self, blocks: tuple[FloatArray, ...], state_u: FloatArray | None) -> None:
+    def __init__(self, blocks: tuple[FloatArray, ...], state_u: FloatArray | None,
+                 state_openings: FloatArray) -> None:
         self.blocks = blocks  # (k_n, k_s, k_ns, k_sn) per pair [N/mm]
         self.state_u = state_u  # u_0 of the state column [mm], or None (u_0 = 0)
+        self.state_openings = state_openings  # its probes (δ_n of every pair, then δ_s)
         self.batches: list[npt.NDArray[np.int64]] = []
 
 
@@ -144,14 +146,24 @@ class CondensedPairs:
         self._known: list[tuple[FloatArray, FloatArray]] = []
 
     # -- references ---------------------------------------------------------------------
-    def rebuild(self, u: FloatArray | None, state: CohesiveState) -> FloatArray:
+    def rebuild(self, u: FloatArray | None, state: CohesiveState,
+                openings: tuple[FloatArray, FloatArray] | None = None) -> FloatArray:
         """Make a reference at the displacement ``u`` (None: zero) of history ``state``.
+
+        Args:
+            u: The displacement [mm] (local array), or None for zero.
+            state: The converged history at ``u``.
+            openings: The openings ``state`` was made with, if not ``u``'s own: they
+                become the state column's probes, so that a spring that was loading at
+                the kink (δ = κ) still is, to the last bit.
 
         Returns:
             The coefficients of ``u`` over the new columns.
         """
-        dn, ds = (np.zeros(self.num_pairs), np.zeros(self.num_pairs)) if u is None else (
-            self.springs.openings(u))
+        if openings is None:
+            openings = ((np.zeros(self.num_pairs), np.zeros(self.num_pairs)) if u is None
+                        else self.springs.openings(u))
+        dn, ds = openings
         resp = self.springs.evaluate_openings(dn, ds, state)
         linear = _linear(resp)
         kn = np.where(linear, resp.normal_tangent, resp.normal_secant)
@@ -159,7 +171,7 @@ class CondensedPairs:
         zero = np.zeros_like(kn)
         blocks = (kn, ks, zero, zero.copy())
         state_u = None if u is None or not np.any(u) else np.array(u, copy=True)
-        self._factor(_Reference(blocks, state_u))
+        self._factor(_Reference(blocks, state_u, np.concatenate([dn, ds])))
         self.activate(np.flatnonzero(~linear), preactivate=False)
         return self._coefficients_of_state()
 
@@ -192,6 +204,7 @@ class CondensedPairs:
             rho.destroy()
             u0.destroy()
             self._append(sp.csc_matrix(force[:, None]), ref.state_u[:, None])
+            self._W[:, 0] = ref.state_openings  # ẽᵀu_0 as the history saw it (rebuild)
         self.fhat_column = self.size
         fhat = self._fhat[: system.n_owned, None]
         self._append(sp.csc_matrix(fhat), self._solve(fhat))
@@ -213,8 +226,10 @@ class CondensedPairs:
             c = self.rebuild(None, state) if self.ref is None else np.zeros(self.size)
         else:
             c = next((self.pad(k) for v, k in self._known if np.array_equal(v, u)), None)
-            if c is None or self._dropped(c, state) > MAX_DROPPED:
+            if c is None:
                 c = self.rebuild(u, state)
+            elif self._dropped(c, state) > MAX_DROPPED:
+                c = self.rebuild(u, state, self.openings(c))
         self._known = [(np.array(u, copy=True), c.copy())]
         return c
 
@@ -290,8 +305,15 @@ class CondensedPairs:
 
     # -- what an iteration needs -------------------------------------------------------
     def openings(self, c: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Openings ``(δ_n, δ_s)`` of every pair at ``X c`` (mm)."""
-        w = self._W[:, : c.size] @ c
+        """Openings ``(δ_n, δ_s)`` of every pair at ``X c`` (mm).
+
+        The product runs over ``c``'s columns up to its last nonzero, so an iterate gives
+        the same openings to the last bit however many columns were added since (the
+        history a step starts from was made with them).
+        """
+        nz = np.flatnonzero(c)
+        k = int(nz[-1]) + 1 if nz.size else 0
+        w = self._W[:, :k] @ c[:k]
         return w[: self.num_pairs], w[self.num_pairs:]
 
     def functional(self, c_vector: Any) -> FloatArray:
@@ -384,6 +406,7 @@ class CondensedPairs:
             return {}
         sizes = np.array([b.size for b in self.ref.batches], dtype=np.int64)
         out = {"condensed_blocks": np.array(self.ref.blocks),
+               "condensed_openings": self.ref.state_openings.copy(),
                "condensed_batches": (np.concatenate(self.ref.batches) if sizes.size
                                      else np.zeros(0, dtype=np.int64)),
                "condensed_sizes": sizes,
@@ -397,7 +420,7 @@ class CondensedPairs:
         """Rebuild :meth:`state`: the same factorization and columns, bit for bit."""
         blocks = tuple(np.array(b, copy=True) for b in np.asarray(state["condensed_blocks"]))
         u0 = np.array(state["condensed_u0"]) if "condensed_u0" in state else None
-        self._factor(_Reference(blocks, u0))
+        self._factor(_Reference(blocks, u0, np.array(state["condensed_openings"])))
         sizes = np.asarray(state["condensed_sizes"], dtype=np.int64)
         batches = np.asarray(state["condensed_batches"], dtype=np.int64)
         for batch in np.split(batches, np.cumsum(sizes)[:-1]) if sizes.size else []:
