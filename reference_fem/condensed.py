@@ -79,7 +79,8 @@ from cdbbm_fx.solve.lowrank import SpringDirections, solve_columns, spring_block
 
 from .interface import SpringResponse
 
-__all__ = ["MAX_DROPPED", "PREACTIVATION_SPACINGS", "CondensedPairs", "CondensedStep"]
+__all__ = ["MAX_DROPPED", "PREACTIVATION_SPACINGS", "WILD_OPENING", "CondensedPairs",
+           "CondensedStep"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -87,6 +88,11 @@ FloatArray = npt.NDArray[np.float64]
 MAX_DROPPED = 96
 #: Inactive pairs within this many pair spacings of a pair that becomes active join it.
 PREACTIVATION_SPACINGS = 4.0
+#: Openings beyond this many crack-line lengths (at least 1 mm) are no deformation of
+#: the specimen (a singular dissipation predictor gives 1e8 mm): such an iterate gets no
+#: columns and an infinite residual, so the solve stops and the step is cut (on u the
+#: solve stagnates from it and is cut too).
+WILD_OPENING = 1e3
 #: Relative mismatch of a pair's force from its reference block's beyond which it is
 #: active (round-off of ``A (k δ)`` against ``(A k) δ`` is below).
 FORCE_TOLERANCE = 1e-12
@@ -129,6 +135,8 @@ class CondensedPairs:
         gaps = np.diff(x)
         gaps = gaps[gaps > 0.0]
         self.spacing = float(np.median(gaps)) if gaps.size else 0.0
+        self._wild_opening = WILD_OPENING * max(float(x[-1] - x[0]) if x.size else 0.0, 1.0)
+        self.wild = False  # the last evaluate's iterate is wild (WILD_OPENING)
         self._fhat = np.array(system.fhat.x.array, copy=True)
         self.factorizations = 0
         self.column_solves = 0
@@ -339,6 +347,10 @@ class CondensedPairs:
         resp = self.springs.evaluate_openings(dn, ds, state)
         self.system.timings["springs"] += time.perf_counter() - t
         assert self.ref is not None
+        self.wild = bool(max(np.max(np.abs(dn), initial=0.0),
+                             np.max(np.abs(ds), initial=0.0)) > self._wild_opening)
+        if self.wild:  # no deformation of the specimen: no columns for it (residual: inf)
+            return resp
         kn, ks, _, _ = self.ref.blocks  # the reference has no cross terms (rebuild)
         n = self.num_pairs
         fn, fs = resp.force_value[:n], resp.force_value[2 * n: 3 * n]
@@ -354,6 +366,8 @@ class CondensedPairs:
         t = time.perf_counter()
         c = self.pad(c)
         assert self.ref is not None
+        if self.wild:
+            return c, float("inf")
         kn, ks, kns, ksn = self.ref.blocks
         r = c.copy()
         r[self.fhat_column] -= lam
