@@ -10,16 +10,30 @@ the assembled bulk matrix ``K_b`` (with the Dirichlet rows) is then copied into 
 operator with ``SAME_NONZERO_PATTERN`` at every Newton iteration and only the pair values
 are added (vectorised, ``setValuesLocalCSR``).
 
-Serial runs do not factorize that operator at every Newton iteration: the bulk is linear
-and only the pairs change, so the LU of an earlier operator is kept and the pairs changed
-since enter by a Woodbury update, the columns of new pairs solved together, and the
-solution for the fixed load pattern f̂ is solved once per factorization. The operator is
-assembled only when it is refactorized (:meth:`PairSystem.operator` fills it on demand).
+Serial runs (:data:`CONDENSED`, the default) do their Newton iterations in the condensed
+space of :mod:`reference_fem.condensed`: a reference operator factorized once per
+reference (one for most runs), the iterate as coefficients over the solutions of the
+load pattern and of the pairs that left their reference block, an iteration a Woodbury
+solve in the pairs' space; no vector of the mesh's size is solved for in an iteration
+(:meth:`PairSystem.step` gives :func:`reference_fem.newton.solve_step` its iterate
+space: :class:`~reference_fem.condensed.CondensedStep`, or :class:`FullStep` on u).
+
+With ``CONDENSED = False`` serial runs iterate on u and do not factorize the operator at
+every Newton iteration either: the bulk is linear and only the pairs change, so the LU of
+an earlier operator is kept and the pairs changed since enter by a Woodbury update, the
+columns of new pairs solved together, and the solution for the fixed load pattern f̂ is
+solved once per factorization. The operator is assembled only when it is refactorized
+(:meth:`PairSystem.operator` fills it on demand).
 
 * Laws diagonal per pair (the paper's criterion law):
   :class:`cdbbm_fx.solve.lowrank.SpringLowRankSolver`, each pair a rank-2 change on its
-  four DOFs, refactorized when more than 24 pairs have changed. Measured on the default FE
-  DCB: 6 factorizations instead of 221, the history within 2e-9 of the direct solves.
+  four DOFs, refactorized when more than :data:`MAX_PAIRS` (24) pairs have changed.
+  Measured on the default FE DCB: 6 factorizations instead of 221, the history within
+  2e-9 of the direct solves. 48, 64 and 96 (issue #14, CPU s, loaded machine) halve the
+  factorizations of the default MMB (85 → 44, 34, 23; 14.8 → 12.9, 12.7, 12.4 s) and of
+  the quick report's τc = 4 MPa variant (49 → 23, 12, 3; 10.2 → 8.3, 8.6, 8.3 s), not
+  its σc = 50, τc = 100 MPa one (58 → 46, 40, 34; 12.6 → 13.0, 14.5, 14.0 s), nor the
+  default DCB and ENF (4.4–5.8 s either way): 24 is kept, the condensed path is faster.
 * The coupled law, whose consistent tangent has normal–shear cross terms:
   :class:`reference_fem.lowrank.CoupledPairSolver`, each pair a full, non-symmetric 2×2
   block, refactorized when more than :data:`COUPLED_MAX_PAIRS` pairs have changed
@@ -32,7 +46,9 @@ assembled only when it is refactorized (:meth:`PairSystem.operator` fills it on 
   of the peak.
 
 MPI runs factorize at every iteration (MUMPS), the factorization timed apart from the
-solves (``factorize``) and counted (:attr:`PairSystem.factorizations`).
+solves (``factorize``) and counted (:attr:`PairSystem.factorizations`): the rule is one
+rank → condensed, more → this direct path (the condensed columns are dense on one
+process).
 """
 
 from __future__ import annotations
