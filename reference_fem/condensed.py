@@ -230,13 +230,15 @@ class CondensedPairs:
         ``u`` must be the start or the end of one of the last solves (or zero), else it
         becomes the state column of a new reference.
         """
-        if self.ref is None or not np.any(u):
-            c = self.rebuild(None, state) if self.ref is None else np.zeros(self.size)
+        if self.ref is None:
+            c = self.rebuild(u if np.any(u) else None, state)
+        elif not np.any(u):
+            c = np.zeros(self.size)
         else:
-            c = next((self.pad(k) for v, k in self._known if np.array_equal(v, u)), None)
-            if c is None:
+            known = [self.pad(k) for v, k in self._known if np.array_equal(v, u)]
+            if not known:
                 c = self.rebuild(u, state)
-            elif self._dropped(c, state) > MAX_DROPPED:
+            elif self._dropped(c := known[0], state) > MAX_DROPPED:
                 c = self.rebuild(u, state, self.openings(c))
         self._known = [(np.array(u, copy=True), c.copy())]
         return c
@@ -250,7 +252,7 @@ class CondensedPairs:
         """Form ``u = X c`` into the Function ``u`` (a solve's end; remembered)."""
         c = self.pad(c)
         u.x.array[:] = self._X[:, : self.size] @ c
-        self._known = self._known[:1] + [(np.array(u.x.array, copy=True), c.copy())]
+        self._known = [*self._known[:1], (np.array(u.x.array, copy=True), c.copy())]
 
     # -- columns ------------------------------------------------------------------------
     def pad(self, c: FloatArray) -> FloatArray:

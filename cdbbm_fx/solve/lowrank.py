@@ -74,7 +74,7 @@ def solve_columns(ksp: Any, E: npt.NDArray[np.float64]) -> npt.NDArray[np.float6
     B.assemble()
     X = B.duplicate()
     ksp.getPC().getFactorMatrix().matSolve(B, X)
-    Z = np.array(X.getDenseArray(readonly=True), copy=True)
+    Z = np.array(X.getDenseArray(readonly=True), dtype=np.float64, copy=True)
     B.destroy()
     X.destroy()
     if not np.all(np.isfinite(Z)):

@@ -17,20 +17,6 @@ SMALL = {"geometry.length": 6.0, "geometry.a0": 2.0, "mesh.dx": 0.5, "mesh.dy": 
          "cohesive.mixed_mode": "coupled"}
 
 
-def _direct(A, b):
-    from petsc4py import PETSc
-
-    ksp = PETSc.KSP().create(MPI.COMM_SELF)
-    ksp.setOperators(A)
-    ksp.setType("preonly")
-    ksp.getPC().setType("lu")
-    ksp.getPC().setFactorSolverType("mumps")
-    x = b.duplicate()
-    ksp.solve(b, x)
-    ksp.destroy()
-    return x.array.copy()
-
-
 @pytest.fixture
 def problem(serial_only):
     pb = create_problem(create_fem_config(create_scene("mmb", SMALL)), MPI.COMM_SELF)
@@ -44,7 +30,7 @@ def _forces(space):
     return sp.hstack(space._forces, format="csr")
 
 
-def test_condensed_solve_is_the_changed_operators(problem):
+def test_condensed_solve_is_the_changed_operators(problem, direct_solve):
     """Pairs softened with unequal cross terms and one failed: the coefficient-space
     Woodbury solve is the direct solve of the operator assembled with those blocks, and
     the changed pairs got columns."""
@@ -70,7 +56,7 @@ def test_condensed_solve_is_the_changed_operators(problem):
                           [system._keep])
     b = system.A.createVecLeft()
     b.array[:] = _forces(space) @ space.pad(c)
-    ref = _direct(system.A, b)
+    ref = direct_solve(system.A, b)
     u = space._X[:, : space.size] @ space.pad(x)
     assert np.max(np.abs(u - ref)) <= 1e-8 * np.max(np.abs(ref))
     # dropping the cross terms is another operator: the solve sees them

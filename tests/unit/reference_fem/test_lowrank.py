@@ -17,21 +17,7 @@ SMALL = {"geometry.length": 6.0, "geometry.a0": 2.0, "mesh.dx": 0.5, "mesh.dy": 
          "cohesive.mixed_mode": "coupled"}
 
 
-def _direct(system, A, b):
-    from petsc4py import PETSc
-
-    ksp = PETSc.KSP().create(MPI.COMM_SELF)
-    ksp.setOperators(A)
-    ksp.setType("preonly")
-    ksp.getPC().setType("lu")
-    ksp.getPC().setFactorSolverType("mumps")
-    x = b.duplicate()
-    ksp.solve(b, x)
-    ksp.destroy()
-    return x.array.copy()
-
-
-def test_coupled_update_solves_the_changed_operator(serial_only, monkeypatch):
+def test_coupled_update_solves_the_changed_operator(serial_only, monkeypatch, direct_solve):
     """A reference with cross terms, then some pairs softened with new, unequal cross
     terms and one failed: the update solves the operator assembled with them."""
     monkeypatch.setattr(algebra, "CONDENSED", False)  # the Woodbury update on u
@@ -68,7 +54,7 @@ def test_coupled_update_solves_the_changed_operator(serial_only, monkeypatch):
     b.array[pb.loading.constrained[: b.array.size]] = 0.0
     x = b.duplicate()
     solver.solve(kn1, ks1, b, x, k_ns=kns1, k_sn=ksn1)
-    ref = _direct(system, A1, b)
+    ref = direct_solve(A1, b)
     # both carry ~κ·ε of the penalty springs: the difference relative to the solution
     assert np.max(np.abs(x.array - ref)) <= 1e-8 * np.max(np.abs(ref))
     # a block with its cross terms dropped is another operator: the update sees them
