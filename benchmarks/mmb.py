@@ -6,8 +6,9 @@ process zone and a law that does not drop loaded springs (docs/contact.md). The 
 here is the measured case: the coupled law, σc = τc = 220 MPa, dx = 0.125 mm, 300 steps
 (754 s wall, 701 s CPU measured, the other core busy; 19–25 s CPU since issue #14's
 condensed contact path, against 952–997 s CPU before it, measured the same day on a
-loaded machine; the FE reference 303 s CPU since its coupled-law Woodbury path, 1085 s
-before, same law, loaded machine: docs/reference_fem.md, Sec. 2).
+loaded machine; the FE reference 11.5 s CPU since its condensed path, 193 s on the
+Woodbury path on u, 1085 s with an LU every iteration, loaded machine:
+docs/reference_fem.md, Sec. 2).
 Any ``--set`` is applied on top.
 ``--method fem`` runs the FE reference on the same scene (dy = 0.05 mm there: its
 interface stiffness K0 = E/dy and its element rows follow dy; opening control follows

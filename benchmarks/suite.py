@@ -26,11 +26,13 @@ factorization, a Woodbury solve in the springs' space per iteration); with conta
 MMB, the ENF) the closed crack-face contacts join that solve as springs on six
 unit-force columns per sub-block they join (``cdbbm_fx.solve.condensed_contact``). Under
 MPI the DCB is condensed too, while a run with contact takes GMRES preconditioned by an
-old LU, refactorized when GMRES needs more than 12 iterations. The serial FE reference
-keeps an old LU plus a Woodbury update of the changed pairs, with the coupled law too
-(its pairs as full non-symmetric 2×2 blocks, ``reference_fem.lowrank``; refactorized when
-more than 64 pairs changed, 24 with the other laws: ``reference_fem.algebra``); under MPI
-it factorizes every Newton iteration.
+old LU, refactorized when GMRES needs more than 12 iterations. The serial FE reference is
+condensed the same way (``reference_fem.condensed``: a reference operator factorized once
+per reference, 1–7 in these cases, the Newton iterations on coefficients over the
+solutions of the load pattern and of the pairs that left their reference block; issue
+#14 measured ``mmb-fine`` at 11.5 s process CPU, 198 steps and 2 factorizations, against
+193 s on the Woodbury path on u that ``reference_fem.algebra.CONDENSED = False`` keeps);
+under MPI it factorizes every Newton iteration.
 
 It asserts nothing (speed targets live here, not in unit tests). Run: ``make benchmark``
 or ``.venv/bin/python benchmarks/suite.py [--fine] [--np 2] [--cases dcb,mmb]
