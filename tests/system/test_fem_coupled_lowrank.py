@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 import reference_fem.algebra as algebra
+import reference_fem.condensed as condensed
 from cdbbm_fx.scene import create_scene
 from reference_fem.model import FEMModel
 
@@ -78,6 +79,41 @@ def test_condensed_path_follows_the_direct_path(runs):
     assert c["factorizations"] == 1
     assert c["linear_solves"] <= direct.summary["linear_solves"]
     _assert_same_path(condensed, direct, iterations=False)
+
+
+@pytest.fixture(scope="module")
+def rebuilt(runs):
+    """The condensed path with a new reference wherever 2 active pairs are linear again."""
+    scene, folder = runs[0], runs[1]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(condensed, "MAX_DROPPED", 2)
+        return FEMModel(scene, MPI.COMM_SELF).run(folder.parent / "rebuilt")
+
+
+def test_condensed_path_with_new_references_follows_the_direct_path(runs, rebuilt):
+    # each new reference factorizes the operator at a step start, its state column the
+    # start itself (with the openings its history was made with): the same steps and
+    # loads (the round-off of another reference moves one step's Newton iterations, 7
+    # instead of 5, measured)
+    direct, once = runs[3], runs[4]
+    assert rebuilt.summary["status"] == "completed"
+    assert rebuilt.summary["factorizations"] > once.summary["factorizations"] + 2
+    _assert_same_path(rebuilt, direct, iterations=False)
+
+
+def test_condensed_path_with_new_references_resumes_bit_for_bit(runs, rebuilt):
+    scene, folder = runs[0], runs[1]
+    part = folder.parent / "part-rebuilt"
+    shutil.copytree(folder.parent / "rebuilt", part)
+    status = json.loads((part / "summary.json").read_text())
+    (part / "summary.json").write_text(json.dumps({**status, "status": "interrupted"}))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(condensed, "MAX_DROPPED", 2)
+        resumed = FEMModel(scene, MPI.COMM_SELF).run(part, resume=True)
+    assert resumed.summary["resumed_from_step"] == 30
+    a, b = _history(resumed), _history(rebuilt)
+    assert a.shape == b.shape
+    assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b))
 
 
 def _assert_same_path(woodbury, direct, iterations=True):
