@@ -62,6 +62,15 @@ A pair that becomes active takes with it the inactive pairs within
 :data:`PREACTIVATION_SPACINGS` pair spacings (the crack's next pairs): fewer, larger
 batches of column solves.
 
+**On the full-space path.** In exact arithmetic the iterates are those of the Newton on
+u. Two things keep them so in floating point: the openings of an iterate are computed the
+same way to the last bit every time (:meth:`CondensedPairs.openings`; a spring that is
+loading at its history's kink, δ = κ, must still be loading at the next step's start, and
+a new reference's state column takes the openings its history was made with), and an
+iterate whose openings are no deformation of the specimen (:data:`WILD_OPENING`) is not
+given columns. Measured (docs/reference_fem.md, Sec. 2): the same steps as the Woodbury
+path on u, loads within 2e-8 of the peak.
+
 Serial only (the columns are dense on one process): under MPI the FE keeps
 :class:`~reference_fem.algebra.PairSystem`'s direct path.
 """
@@ -191,6 +200,8 @@ class CondensedPairs:
         system = self.system
         kn, ks, kns, ksn = ref.blocks
         cross = (kns, ksn) if self.springs.law.coupled else None
+        # the LU of A in place: A is filled again only by the next reference (the column
+        # solves use the factor matrix itself)
         system._fill_operator(self.springs.stiffness_values(
             None, kn, ks, cross=cross)[system._keep])  # type: ignore[arg-type]
         self.ksp.setOperators(system.A)
