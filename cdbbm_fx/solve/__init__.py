@@ -11,7 +11,8 @@ steppers (:mod:`cdbbm_fx.stepping.quasi_static`, :mod:`cdbbm_fx.stepping.dynamic
   operator and its solves (:class:`SpringProblem`);
 - :mod:`~cdbbm_fx.solve.linear`: the solve dispatch (Woodbury on an old LU, GMRES on an
   old LU, LU refactorized only when the operator changed) and a per-Δt cache;
-- :mod:`~cdbbm_fx.solve.newton`: Newton with backtracking line search;
+- :mod:`~cdbbm_fx.solve.newton`: Newton with backtracking line search, and the
+  tightening of a converged iterate;
 - :mod:`~cdbbm_fx.solve.secant`: the (monotone) secant iteration and Newton's polish;
 - :mod:`~cdbbm_fx.solve.constraint`: a linear constraint α cᵀa + β λ = γ and the
   bordered increment (shared with the FE reference);
@@ -33,7 +34,7 @@ from cdbbm_fx.solve.linear import (
     WoodburySolve,
     create_crack_backend,
 )
-from cdbbm_fx.solve.newton import NewtonOptions, NewtonResult, newton
+from cdbbm_fx.solve.newton import NewtonOptions, NewtonResult, newton, tighten
 from cdbbm_fx.solve.nonlinear import (
     CounterAttribute,
     Method,
@@ -93,4 +94,5 @@ __all__ = [
     "newton",
     "polish",
     "secant",
+    "tighten",
 ]

@@ -31,7 +31,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["NewtonOptions", "NewtonResult", "newton"]
+__all__ = ["NewtonOptions", "NewtonResult", "newton", "tighten"]
 
 
 @dataclass(frozen=True)
@@ -45,12 +45,18 @@ class NewtonOptions:
             up (0: never) [-].
         stall_tolerance: Accept a stall whose best |r| is at most this times |b|, at its
             best iterate (0: never) [-].
+        tighten_tolerance: After convergence, more full Newton steps while
+            ``|r| > tighten_tolerance · |b|``, each kept only if it lowers |r|
+            (:func:`tighten`; 0: none) [-].
+        tighten_iterations: Those extra solves at most [-].
     """
 
     max_iterations: int
     residual_tolerance: float = 1e-12
     stall_limit: int = 3
     stall_tolerance: float = 0.0
+    tighten_tolerance: float = 0.0
+    tighten_iterations: int = 2
 
 
 class NewtonResult(NamedTuple):
@@ -58,7 +64,7 @@ class NewtonResult(NamedTuple):
 
     Attributes:
         converged: Whether ``x`` holds an accepted solution.
-        iterations: Linear solves done.
+        iterations: Linear solves done (the tightening's included).
         stall_accepted: Converged by accepting a stall (``stall_tolerance``).
     """
 
@@ -77,6 +83,49 @@ def line_search(problem: Any, b: Any, x: Any, dx: Any, r_norm: float) -> float:
         alpha *= 0.5
         r_norm = problem.residual(x, b)
     return r_norm
+
+
+def tighten(problem: Any, b: Any, x: Any, r_norm: float, b_norm: float,
+            options: NewtonOptions) -> int:
+    r"""Full Newton steps from a converged ``x`` while they lower |r|; the solves done.
+
+    Up to ``options.tighten_iterations`` steps while
+    :math:`|r| > \text{tighten\_tolerance}\cdot|b|`; a step that does not lower |r| is
+    undone (``x``, :attr:`r` and the springs' trial state back to the previous iterate)
+    and ends the tightening, so the result is never worse than the converged iterate.
+    No line search: at the round-off floor it would only backtrack.
+
+    Args:
+        problem: The spring system, linearised at ``x`` with :attr:`r` its residual.
+        b: The right-hand side [N].
+        x: The converged iterate (updated in place) [mm].
+        r_norm: ``|r(x)|`` [N].
+        b_norm: ``|b|`` [N].
+        options: ``tighten_tolerance`` and ``tighten_iterations``.
+    """
+    if options.tighten_tolerance <= 0.0:
+        return 0
+    target = options.tighten_tolerance * b_norm
+    done = 0
+    while done < options.tighten_iterations and r_norm > target:
+        previous, r_previous = problem.vector("tighten:x"), problem.vector("tighten:r")
+        x.copy(previous)
+        problem.r.copy(r_previous)
+        cohesive = getattr(problem, "cohesive", None)
+        saved = cohesive.snapshot() if cohesive is not None else None
+        problem.register_iterate()
+        problem.solve(problem.r, problem.dx)
+        done += 1
+        x.axpy(1.0, problem.dx)
+        new_norm = problem.residual(x, b)
+        if not new_norm < r_norm:  # the round-off floor (or a NaN): keep the previous
+            previous.copy(x)
+            r_previous.copy(problem.r)
+            if cohesive is not None:
+                cohesive.restore(saved)
+            break
+        r_norm = new_norm
+    return done
 
 
 def newton(problem: Any, b: Any, x: Any, options: NewtonOptions) -> NewtonResult:
@@ -118,7 +167,7 @@ def newton(problem: Any, b: Any, x: Any, options: NewtonOptions) -> NewtonResult
             x.copy(best_x)
         # an iterate is tested only while solves remain: the last solve's iterate is not
         if it < n and r_norm <= options.residual_tolerance * b_norm:
-            return NewtonResult(True, it)
+            return NewtonResult(True, it + tighten(problem, b, x, r_norm, b_norm, options))
         if options.stall_limit and stalled >= options.stall_limit:
             if keep_best and best_kept <= options.stall_tolerance * b_norm:
                 best_x.copy(x)

@@ -63,7 +63,7 @@ from cdbbm_fx.terms.base import Operator
 from cdbbm_fx.terms.cohesive import CohesiveTerm
 from cdbbm_fx.terms.contact import ContactTerm
 
-__all__ = ["POLISH_BELOW", "STALL_LIMIT", "CrackStepState", "QuasiStaticCrackStepper",
+__all__ = ["POLISH_BELOW", "STALL_LIMIT", "TIGHTEN_BELOW", "CrackStepState", "QuasiStaticCrackStepper",
            "StepFailure"]
 
 #: Newton iterations in a row that do not halve the best residual before a step is given
@@ -72,6 +72,9 @@ STALL_LIMIT = 3
 #: The secant fallback tries Newton from its iterate once its change is below this
 #: (fraction of a spring's initial stiffness) and falling.
 POLISH_BELOW = 1e-3
+#: A converged Newton iterate is tightened (:func:`cdbbm_fx.solve.newton.tighten`: full
+#: steps kept while they lower |r|) down to this times |b|.
+TIGHTEN_BELOW = 1e-15
 
 
 class CrackStepState(NamedTuple):
@@ -206,7 +209,8 @@ class QuasiStaticCrackStepper:
             problem = SpringProblem(sys_, base, cohesive=coh, contact=self.contact,
                                     backend=self.solver, timer=self.timer)
         newton = Method(self.method) is Method.NEWTON
-        options = NewtonOptions(self.max_iterations, self.residual_tolerance, STALL_LIMIT)
+        options = NewtonOptions(self.max_iterations, self.residual_tolerance, STALL_LIMIT,
+                                tighten_tolerance=TIGHTEN_BELOW)
         solver = NonlinearSolver(
             problem, newton=options, method=Method(self.method),
             trace=SnapBackTrace(self.max_iterations, self.residual_tolerance,

@@ -13,6 +13,7 @@ import pytest
 
 from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
+from verification.mmb_bk import QUICK, ratio_overrides
 
 PLY_BK = {"material.model": "orthotropic", "cohesive.criterion": "bk",
           "cohesive.bk_eta": 2.0, "mesh.dx": 1.0, "mesh.dy": 0.25, "loading.steps": 30}
@@ -38,3 +39,27 @@ def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, cas
 @pytest.mark.mpi
 def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial):
     fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30}))
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("loading", [
+    # elastic, with crack-face contact: 0.2 mm lever steps solved in one Newton iteration
+    {"loading.max_delta": 0.6, "loading.steps": 3},
+    # the report's quick run past the peak (2 ranks: ~15 s wall on an idle machine)
+    pytest.param({"loading.max_delta": 2.2, "loading.steps": 22}, marks=pytest.mark.slow),
+])
+def test_cdbbm_quick_mmb_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, loading):
+    """The report's quick MMB-BK at β = 0.5 (:data:`verification.mmb_bk.QUICK`).
+
+    Under MPI it takes the full-space Newton (GMRES on an old LU: the contact condensation
+    is serial), where |b| is the lever's penalty force (~1e10 N): converged at 1e-12 |b|,
+    the load was off by up to ~4e-4 N, 2–8e-6 of the peak, before Newton tightened its
+    converged iterates (:func:`cdbbm_fx.solve.newton.tighten`); the serial run is
+    condensed and exact.
+    """
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel run with a serial one (run under mpiexec -n 2)")
+    scene = create_scene("mmb", {**ratio_overrides(0.5), **QUICK["cdbbm"], **loading})
+    _, serial = cdbbm_parallel_matches_serial(scene)
+    if loading["loading.steps"] > 3:
+        assert serial[-1]["failed_springs"] > 0  # past the peak: the crack grew

@@ -22,6 +22,7 @@ from cdbbm_fx.solve import (
     newton,
     polish,
     secant,
+    tighten,
 )
 
 
@@ -43,6 +44,7 @@ class Chain:
         self.cohesive = self  # snapshot/restore for the polish
         self.solves = 0
         self.bias = 0.0  # a force [N] added to every right-hand side (Newton then stalls)
+        self.scale = 1.0  # the solves' result times this (≠ 1: an inexact solver)
 
     def new(self, values=(0.0, 0.0)):
         return _petsc().Vec().createWithArray(np.array(values, dtype=float))
@@ -71,7 +73,7 @@ class Chain:
 
     def solve(self, rhs, out, *, initial_guess=False):
         self.solves += 1
-        out.array[:] = np.linalg.solve(self.operator(), rhs.array + self.bias)
+        out.array[:] = self.scale * np.linalg.solve(self.operator(), rhs.array + self.bias)
 
     def register_iterate(self):
         pass
@@ -195,3 +197,34 @@ def test_bordered_newton_takes_a_general_linear_constraint(chain, alpha, beta):
     assert alpha * u2(x) + beta * result.t == pytest.approx(gamma, rel=1e-12)
     assert chain.residual(x, chain.load(result.t)) <= 1e-11 * chain.load(result.t).norm()
     assert x.array[1] - x.array[0] == pytest.approx(chain.equilibrium(result.t), rel=1e-9)
+
+
+def test_tightening_takes_a_converged_iterate_to_its_tolerance():
+    """An inexact solver (3e-4 relative error) converges linearly: at ≈ 1e-14 |b|,
+    above 1e-15 |b|; the tightening's steps take it below (the chain's round-off floor is
+    ≈ 1e-16 |b|)."""
+    chain = Chain(k_arm=1e3)
+    chain.scale = 1.0 + 3e-4
+    b = chain.load(0.05)
+    plain_x, tight_x = chain.new(), chain.new()
+    plain = newton(chain, b, plain_x, NewtonOptions(max_iterations=20))
+    plain_r = chain.residual(plain_x, b) / b.norm()
+    options = NewtonOptions(max_iterations=20, tighten_tolerance=1e-15)
+    tight = newton(chain, b, tight_x, options)
+    tight_r = chain.residual(tight_x, b) / b.norm()
+    assert plain.converged and tight.converged
+    assert 1e-15 < plain_r <= 1e-12
+    assert tight_r <= 1e-15
+    assert plain.iterations < tight.iterations <= plain.iterations + 2
+
+
+def test_a_tightening_step_that_does_not_lower_the_residual_is_undone(chain):
+    b, x = chain.load(0.05), chain.new()
+    assert newton(chain, b, x, NewtonOptions(max_iterations=20)).converged
+    r_norm = chain.residual(x, b)
+    assert r_norm > 0.0
+    before = (list(x.array), chain.k, list(chain.r.array))
+    chain.scale = -1.0  # a solver that points uphill
+    options = NewtonOptions(max_iterations=20, tighten_tolerance=1e-300)
+    assert tighten(chain, b, x, r_norm, b.norm(), options) == 1  # one solve, undone
+    assert (list(x.array), chain.k, list(chain.r.array)) == before
