@@ -22,6 +22,18 @@ equilibrium nearby (a local snap-back): Newton gives up early, each wasted itera
 costing a solve; with ``stall_tolerance`` > 0 a stall whose best iterate is below
 ``stall_tolerance``·‖b‖ is accepted at that iterate instead (a spring at a kink of its
 law can stop Newton a few digits short of 1e-12; the dynamic stepper's choice).
+
+*Tightening* (``tighten_tolerance`` > 0, the quasi-static stepper's 1e-15): a converged
+iterate gets up to ``tighten_iterations`` more full Newton steps while
+:math:`|r| > \text{tighten\_tolerance}\cdot|b|`, each kept only if it lowers |r|
+(:func:`tighten`). Where a penalty force dominates b (a prescribed lever displacement:
+k·V·C with k = supports.stiffness·E·B: ‖b‖ ≈ 1e9–3e10 N on the laminate MMB) 1e-12‖b‖ is
+1e-3–3e-2 N, and the load read from the penalty spring is off by about ‖r‖: measured, GMRES
+on an old LU (the parallel path) leaves one-iteration elastic steps at 1e-14–1e-12‖b‖,
+loads scattered by up to ~4e-4 N, 2–8e-6 of the peak; one more step takes them to the
+floor (1–8e-16‖b‖).
+A blanket 1e-15 instead would fail a step whose floor is above it; tightening never does:
+a step that does not lower |r| is undone and ends it.
 """
 
 from __future__ import annotations

@@ -52,7 +52,7 @@ def test_cdbbm_quick_mmb_bk_parallel_matches_serial(cdbbm_parallel_matches_seria
     """The report's quick MMB-BK at β = 0.5 (:data:`verification.mmb_bk.QUICK`).
 
     Under MPI it takes the full-space Newton (GMRES on an old LU: the contact condensation
-    is serial), where |b| is the lever's penalty force (~1e10 N): converged at 1e-12 |b|,
+    is serial), where |b| is the lever's penalty force (1e9–3e10 N): converged at 1e-12 |b|,
     the load was off by up to ~4e-4 N, 2–8e-6 of the peak, before Newton tightened its
     converged iterates (:func:`cdbbm_fx.solve.newton.tighten`); the serial run is
     condensed and exact.
