@@ -397,6 +397,7 @@ class _CrackStepping(_CDBBMStepping):
                 **contact.chatter_report(),
             }
         summary["newton_polishes"] = getattr(st, "polished", 0)
+        summary["newton_tightening_solves"] = st.counters.tightening_solves
         if hasattr(st, "unpolished"):  # dynamic: secant states kept unpolished
             summary["unpolished_fallbacks"] = st.unpolished
             summary["newton_stall_accepts"] = st.stall_accepts

@@ -32,8 +32,9 @@ k·V·C with k = supports.stiffness·E·B: ‖b‖ ≈ 1e9–3e10 N on the lamin
 on an old LU (the parallel path) leaves one-iteration elastic steps at 1e-14–1e-12‖b‖,
 loads scattered by up to ~4e-4 N, 2–8e-6 of the peak; one more step takes them to the
 floor (1–8e-16‖b‖).
-A blanket 1e-15 instead would fail a step whose floor is above it; tightening never does:
-a step that does not lower |r| is undone and ends it.
+A blanket 1e-15 instead would fail a step whose floor is above it (the ENF's is
+1.4e-14‖b‖); tightening never does: it stops at the floor's estimate, and a step that
+does not lower |r| is undone.
 """
 
 from __future__ import annotations
@@ -76,13 +77,15 @@ class NewtonResult(NamedTuple):
 
     Attributes:
         converged: Whether ``x`` holds an accepted solution.
-        iterations: Linear solves done (the tightening's included).
+        iterations: Linear solves done to convergence.
         stall_accepted: Converged by accepting a stall (``stall_tolerance``).
+        tightened: Linear solves of the tightening after convergence (:func:`tighten`).
     """
 
     converged: bool
     iterations: int
     stall_accepted: bool = False
+    tightened: int = 0
 
 
 def line_search(problem: Any, b: Any, x: Any, dx: Any, r_norm: float) -> float:
@@ -101,11 +104,14 @@ def tighten(problem: Any, b: Any, x: Any, r_norm: float, b_norm: float,
             options: NewtonOptions) -> int:
     r"""Full Newton steps from a converged ``x`` while they lower |r|; the solves done.
 
-    Up to ``options.tighten_iterations`` steps while
-    :math:`|r| > \text{tighten\_tolerance}\cdot|b|`; a step that does not lower |r| is
-    undone (``x``, :attr:`r` and the springs' trial state back to the previous iterate)
-    and ends the tightening, so the result is never worse than the converged iterate.
-    No line search: at the round-off floor it would only backtrack.
+    Up to ``options.tighten_iterations`` steps while |r| is above both
+    :math:`\text{tighten\_tolerance}\cdot|b|` and the problem's round-off floor
+    (``problem.residual_floor(x, b)`` where it has one:
+    :meth:`~cdbbm_fx.solve.problem.SpringProblem.residual_floor`). A step that does not
+    lower |r| is undone (``x``, :attr:`r` and the springs' trial state back to the
+    previous iterate) and ends the tightening, so the result is never worse than the
+    converged iterate; one that lowers |r| but does not halve it is kept and ends it (the
+    floor is near). No line search: near the floor it would only backtrack.
 
     Args:
         problem: The spring system, linearised at ``x`` with :attr:`r` its residual.
@@ -115,9 +121,12 @@ def tighten(problem: Any, b: Any, x: Any, r_norm: float, b_norm: float,
         b_norm: ``|b|`` [N].
         options: ``tighten_tolerance`` and ``tighten_iterations``.
     """
-    if options.tighten_tolerance <= 0.0:
-        return 0
     target = options.tighten_tolerance * b_norm
+    if options.tighten_tolerance <= 0.0 or r_norm <= target:
+        return 0
+    floor = getattr(problem, "residual_floor", None)
+    if floor is not None:  # a step below the round-off floor would not lower |r|
+        target = max(target, floor(x, b))
     done = 0
     while done < options.tighten_iterations and r_norm > target:
         previous, r_previous = problem.vector("tighten:x"), problem.vector("tighten:r")
@@ -136,7 +145,10 @@ def tighten(problem: Any, b: Any, x: Any, r_norm: float, b_norm: float,
             if cohesive is not None:
                 cohesive.restore(saved)
             break
+        halved = new_norm <= 0.5 * r_norm
         r_norm = new_norm
+        if not halved:  # kept, but the floor is near: another step would not pay
+            break
     return done
 
 
@@ -179,7 +191,8 @@ def newton(problem: Any, b: Any, x: Any, options: NewtonOptions) -> NewtonResult
             x.copy(best_x)
         # an iterate is tested only while solves remain: the last solve's iterate is not
         if it < n and r_norm <= options.residual_tolerance * b_norm:
-            return NewtonResult(True, it + tighten(problem, b, x, r_norm, b_norm, options))
+            return NewtonResult(True, it,
+                                tightened=tighten(problem, b, x, r_norm, b_norm, options))
         if options.stall_limit and stalled >= options.stall_limit:
             if keep_best and best_kept <= options.stall_tolerance * b_norm:
                 best_x.copy(x)

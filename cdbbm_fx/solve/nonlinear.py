@@ -51,6 +51,8 @@ class SolverCounters:
         unpolished: Secant iterations that converged by themselves (their state is the
             secant's, to the secant tolerance).
         stall_accepts: Newton stalls accepted below ``stall_tolerance``·‖b‖.
+        tightening_solves: Solves of Newton's tightening of converged iterates
+            (:func:`~cdbbm_fx.solve.newton.tighten`; not in the steps' iterations).
     """
 
     fallbacks: int = 0
@@ -58,6 +60,7 @@ class SolverCounters:
     polished: int = 0
     unpolished: int = 0
     stall_accepts: int = 0
+    tightening_solves: int = 0
 
 
 class CounterAttribute:
@@ -144,6 +147,7 @@ class NonlinearSolver:
         """Newton from ``x`` (counts an accepted stall)."""
         result = newton(self.problem, b, x, self.newton_options)
         self.counters.stall_accepts += result.stall_accepted
+        self.counters.tightening_solves += result.tightened
         return result.converged, result.iterations
 
     def solve(
@@ -205,6 +209,7 @@ class NonlinearSolver:
         """Newton from the secant state in ``x`` (counts an accepted stall)."""
         result = polish(self.problem, b, x, self.newton_options)
         self.counters.stall_accepts += result.stall_accepted
+        self.counters.tightening_solves += result.tightened
         return result
 
     def _secant(self, b: Any, x: Any, tried_newton: bool) -> tuple[bool, int]:

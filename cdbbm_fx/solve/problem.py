@@ -91,6 +91,7 @@ class SpringProblem:
         self.A = base.duplicate(copy=True)
         self.r, self.dx, self.q = (system.create_vector() for _ in range(3))
         self._spare: dict[str, Any] = {}
+        self._abs_base: Any = None  # |K_base| entrywise, made on first residual_floor
         # phase names of the timer: the DCB benchmark splits by them
         springs = "cohesive" if cohesive is not None else "contact"
         self._keys = (f"update:{springs}", f"assemble:{springs}")
@@ -109,8 +110,14 @@ class SpringProblem:
     def set_base(self, base: Any) -> None:
         """Use a new :math:`K_{base}` (a new sparsity pattern); the caller owns ``base``."""
         self.A.destroy()
+        self._drop_abs_base()
         self.base = base
         self.A = base.duplicate(copy=True)
+
+    def _drop_abs_base(self) -> None:
+        if self._abs_base is not None:
+            self._abs_base.destroy()
+            self._abs_base = None
 
     # -- the residual -------------------------------------------------------------------
     def residual(self, x: Any, b: Any, *, matrix: Any = None) -> float:
@@ -135,6 +142,31 @@ class SpringProblem:
         r.axpy(-1.0, self.q)
         self.timer.add(self._keys[0], time.perf_counter() - t0)
         return float(r.norm())
+
+    def residual_floor(self, x: Any, b: Any) -> float:
+        r"""The round-off floor of ‖r‖ at ``x``: :math:`\varepsilon\,\|\,|K_{base}|\,|x|
+        + |b| + |q|\,\|` [N], entrywise absolute values (the componentwise bound of
+        forming b − K x − q in float64).
+
+        Measured, the residual Newton reaches is 2–4× below it: 1–5e-16‖b‖ on the
+        laminate MMB (estimate 5–7e-16‖b‖), 1.4e-14‖b‖ on the ENF (estimate 5.6e-14‖b‖:
+        large internal spring forces cancel in its bent arms). Call after
+        :meth:`residual` at ``x`` (it uses :attr:`q`).
+        """
+        if self._abs_base is None:
+            self._abs_base = self.base.duplicate(copy=True)
+            indptr, indices, values = self._abs_base.getValuesCSR()
+            self._abs_base.setValuesCSR(indptr, indices, np.abs(values))
+            self._abs_base.assemble()
+        xa, work, total = (self.vector(f"floor:{k}") for k in ("x", "work", "total"))
+        x.copy(xa)
+        xa.abs()
+        self._abs_base.mult(xa, total)
+        for vec in (b, self.q):
+            vec.copy(work)
+            work.abs()
+            total.axpy(1.0, work)
+        return float(np.finfo(np.float64).eps * total.norm())
 
     def spring_forces(self, unknowns: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """:math:`q(a)` on this rank's owned and ghost DOFs [N] (linearises the cohesive)."""
@@ -219,3 +251,4 @@ class SpringProblem:
         for obj in (self.A, self.r, self.dx, self.q, *self._spare.values()):
             obj.destroy()
         self._spare.clear()
+        self._drop_abs_base()

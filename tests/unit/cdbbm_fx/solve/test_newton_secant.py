@@ -215,7 +215,8 @@ def test_tightening_takes_a_converged_iterate_to_its_tolerance():
     assert plain.converged and tight.converged
     assert 1e-15 < plain_r <= 1e-12
     assert tight_r <= 1e-15
-    assert plain.iterations < tight.iterations <= plain.iterations + 2
+    assert plain.tightened == 0 and tight.iterations == plain.iterations
+    assert 1 <= tight.tightened <= 2
 
 
 def test_a_tightening_step_that_does_not_lower_the_residual_is_undone(chain):
