@@ -144,10 +144,10 @@ class SpringProblem:
         return float(r.norm())
 
     def residual_floor(self, x: Any, b: Any) -> float:
-        r"""The round-off floor of ‖r‖ at ``x``: :math:`\varepsilon\,\|\,|K_{base}|\,|x|
-        + |b| + |q|\,\|` [N], entrywise absolute values (the componentwise bound of
-        forming b − K x − q in float64).
+        r"""The round-off floor of ‖r‖ at ``x`` [N].
 
+        :math:`\varepsilon\,\|\,|K_{base}|\,|x| + |b| + |q|\,\|` with entrywise
+        absolute values: the componentwise bound of forming b − K x − q in float64.
         Measured, the residual Newton reaches is 2–4× below it: 1–5e-16‖b‖ on the
         laminate MMB (estimate 5–7e-16‖b‖), 1.4e-14‖b‖ on the ENF (estimate 5.6e-14‖b‖:
         large internal spring forces cancel in its bent arms). Call after

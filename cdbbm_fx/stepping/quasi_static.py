@@ -63,8 +63,8 @@ from cdbbm_fx.terms.base import Operator
 from cdbbm_fx.terms.cohesive import CohesiveTerm
 from cdbbm_fx.terms.contact import ContactTerm
 
-__all__ = ["POLISH_BELOW", "STALL_LIMIT", "TIGHTEN_BELOW", "CrackStepState", "QuasiStaticCrackStepper",
-           "StepFailure"]
+__all__ = ["POLISH_BELOW", "STALL_LIMIT", "TIGHTEN_BELOW", "CrackStepState",
+           "QuasiStaticCrackStepper", "StepFailure"]
 
 #: Newton iterations in a row that do not halve the best residual before a step is given
 #: up as a local snap-back (each wasted iteration costs a solve).
