@@ -30,8 +30,10 @@ Cost is each run's CPU time in this process (:func:`verification.cantilever.run_
 
 Measured (dx = 0.5, 0.25, 0.125, 0.0625, 0.03125 mm; exact root): CDBBM rectangles +1.37,
 −0.82, −0.65, −0.24, −0.018 %; skewed quadrilaterals +1.59, −0.37, −0.16, +0.25, +0.46 %
-(not converging below 0.125 mm; springs 100 × stiffer give +0.69 % at 0.03125 mm, so it
-is not their compliance; isotropic skewed quadrilaterals converge); FE Q2 −2.8e-7,
+(not converging below 0.125 mm: a constant +0.48 % over the rectangles, the bonding
+springs' compliance on the 45° edges, E(45°) = E1/10.4; 10 × stiffer springs converge,
+−0.010 % at 0.03125 mm; 100 × stiffer reach the solve's conditioning there; see
+docs/laminates.md; isotropic skewed quadrilaterals converge); FE Q2 −2.8e-7,
 −2.8e-8, then round-off; FE Q1 −0.98, −0.25, −0.06, −0.015, −0.004 %. Clamped, at the
 default mesh: −0.69, −0.25, +0.133, −0.125 %; root offset +0.133 %.
 """
