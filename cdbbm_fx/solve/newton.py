@@ -22,6 +22,19 @@ equilibrium nearby (a local snap-back): Newton gives up early, each wasted itera
 costing a solve; with ``stall_tolerance`` > 0 a stall whose best iterate is below
 ``stall_tolerance``·‖b‖ is accepted at that iterate instead (a spring at a kink of its
 law can stop Newton a few digits short of 1e-12; the dynamic stepper's choice).
+
+*Tightening* (``tighten_tolerance`` > 0, the quasi-static stepper's 1e-15): a converged
+iterate gets up to ``tighten_iterations`` more full Newton steps while
+:math:`|r| > \text{tighten\_tolerance}\cdot|b|`, each kept only if it lowers |r|
+(:func:`tighten`). Where a penalty force dominates b (a prescribed lever displacement:
+k·V·C with k = supports.stiffness·E·B: ‖b‖ ≈ 1e9–3e10 N on the laminate MMB) 1e-12‖b‖ is
+1e-3–3e-2 N, and the load read from the penalty spring is off by about ‖r‖: measured, GMRES
+on an old LU (the parallel path) leaves one-iteration elastic steps at 1e-14–1e-12‖b‖,
+loads scattered by up to ~4e-4 N, 2–8e-6 of the peak; one more step takes them to the
+floor (1–8e-16‖b‖).
+A blanket 1e-15 instead would fail a step whose floor is above it (the ENF's is
+1.4e-14‖b‖); tightening never does: it stops at the floor's estimate, and a step that
+does not lower |r| is undone.
 """
 
 from __future__ import annotations
@@ -31,7 +44,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["NewtonOptions", "NewtonResult", "newton"]
+__all__ = ["NewtonOptions", "NewtonResult", "newton", "tighten"]
 
 
 @dataclass(frozen=True)
@@ -45,12 +58,18 @@ class NewtonOptions:
             up (0: never) [-].
         stall_tolerance: Accept a stall whose best |r| is at most this times |b|, at its
             best iterate (0: never) [-].
+        tighten_tolerance: After convergence, more full Newton steps while
+            ``|r| > tighten_tolerance · |b|``, each kept only if it lowers |r|
+            (:func:`tighten`; 0: none) [-].
+        tighten_iterations: Those extra solves at most [-].
     """
 
     max_iterations: int
     residual_tolerance: float = 1e-12
     stall_limit: int = 3
     stall_tolerance: float = 0.0
+    tighten_tolerance: float = 0.0
+    tighten_iterations: int = 2
 
 
 class NewtonResult(NamedTuple):
@@ -58,13 +77,15 @@ class NewtonResult(NamedTuple):
 
     Attributes:
         converged: Whether ``x`` holds an accepted solution.
-        iterations: Linear solves done.
+        iterations: Linear solves done to convergence.
         stall_accepted: Converged by accepting a stall (``stall_tolerance``).
+        tightened: Linear solves of the tightening after convergence (:func:`tighten`).
     """
 
     converged: bool
     iterations: int
     stall_accepted: bool = False
+    tightened: int = 0
 
 
 def line_search(problem: Any, b: Any, x: Any, dx: Any, r_norm: float) -> float:
@@ -77,6 +98,58 @@ def line_search(problem: Any, b: Any, x: Any, dx: Any, r_norm: float) -> float:
         alpha *= 0.5
         r_norm = problem.residual(x, b)
     return r_norm
+
+
+def tighten(problem: Any, b: Any, x: Any, r_norm: float, b_norm: float,
+            options: NewtonOptions) -> int:
+    r"""Full Newton steps from a converged ``x`` while they lower |r|; the solves done.
+
+    Up to ``options.tighten_iterations`` steps while |r| is above both
+    :math:`\text{tighten\_tolerance}\cdot|b|` and the problem's round-off floor
+    (``problem.residual_floor(x, b)`` where it has one:
+    :meth:`~cdbbm_fx.solve.problem.SpringProblem.residual_floor`). A step that does not
+    lower |r| is undone (``x``, :attr:`r` and the springs' trial state back to the
+    previous iterate) and ends the tightening, so the result is never worse than the
+    converged iterate; one that lowers |r| but does not halve it is kept and ends it (the
+    floor is near). No line search: near the floor it would only backtrack.
+
+    Args:
+        problem: The spring system, linearised at ``x`` with :attr:`r` its residual.
+        b: The right-hand side [N].
+        x: The converged iterate (updated in place) [mm].
+        r_norm: ``|r(x)|`` [N].
+        b_norm: ``|b|`` [N].
+        options: ``tighten_tolerance`` and ``tighten_iterations``.
+    """
+    target = options.tighten_tolerance * b_norm
+    if options.tighten_tolerance <= 0.0 or r_norm <= target:
+        return 0
+    floor = getattr(problem, "residual_floor", None)
+    if floor is not None:  # a step below the round-off floor would not lower |r|
+        target = max(target, floor(x, b))
+    done = 0
+    while done < options.tighten_iterations and r_norm > target:
+        previous, r_previous = problem.vector("tighten:x"), problem.vector("tighten:r")
+        x.copy(previous)
+        problem.r.copy(r_previous)
+        cohesive = getattr(problem, "cohesive", None)
+        saved = cohesive.snapshot() if cohesive is not None else None
+        problem.register_iterate()
+        problem.solve(problem.r, problem.dx)
+        done += 1
+        x.axpy(1.0, problem.dx)
+        new_norm = problem.residual(x, b)
+        if not new_norm < r_norm:  # the round-off floor (or a NaN): keep the previous
+            previous.copy(x)
+            r_previous.copy(problem.r)
+            if cohesive is not None:
+                cohesive.restore(saved)
+            break
+        halved = new_norm <= 0.5 * r_norm
+        r_norm = new_norm
+        if not halved:  # kept, but the floor is near: another step would not pay
+            break
+    return done
 
 
 def newton(problem: Any, b: Any, x: Any, options: NewtonOptions) -> NewtonResult:
@@ -118,7 +191,8 @@ def newton(problem: Any, b: Any, x: Any, options: NewtonOptions) -> NewtonResult
             x.copy(best_x)
         # an iterate is tested only while solves remain: the last solve's iterate is not
         if it < n and r_norm <= options.residual_tolerance * b_norm:
-            return NewtonResult(True, it)
+            return NewtonResult(True, it,
+                                tightened=tighten(problem, b, x, r_norm, b_norm, options))
         if options.stall_limit and stalled >= options.stall_limit:
             if keep_best and best_kept <= options.stall_tolerance * b_norm:
                 best_x.copy(x)

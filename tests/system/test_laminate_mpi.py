@@ -2,10 +2,11 @@
 """A ply with the BK criterion under ``mpiexec -n 2``: the serial result to 1e-6 (issue #15).
 
 The FE reference on a coarse MMB (mixed mode, so BK's mode ratio matters) with the
-criterion law (with the coupled law: a known drift, slow); the CDBBM with the coupled law
-(both mode mixes) on a coarse DCB and on a coarse MMB whose lever's two load points the
-partition puts on different ranks (the narrower columns of ``mesh.fine_dx`` on the crack
-path move the cut left of mid-span). Skips on one rank.
+criterion law and the coupled law's energy mode mix (its traction mode mix: a known drift,
+slow); the CDBBM with the coupled law (both mode mixes) on a coarse DCB and on a coarse MMB
+whose lever's two load points the partition puts on different ranks (the narrower columns
+of ``mesh.fine_dx`` on the crack path move the cut left of mid-span), and the report's
+quick MMB-BK. Skips on one rank.
 """
 
 from mpi4py import MPI
@@ -14,6 +15,7 @@ import pytest
 
 from cdbbm_fx.model import CDBBMModel
 from cdbbm_fx.scene import create_scene
+from verification.mmb_bk import QUICK, ratio_overrides
 
 PLY_BK = {"material.model": "orthotropic", "cohesive.criterion": "bk",
           "cohesive.bk_eta": 2.0, "mesh.dx": 1.0, "mesh.dy": 0.25, "loading.steps": 30}
@@ -37,10 +39,11 @@ def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, cas
     assert serial[-1]["dissipated_energy"] > 0.0  # the interface did soften
 
 
-#: measured on 2 ranks (fem.steps = 30): the FE's coupled law drifts from the serial run as
-#: the zone grows, traction mode mix 1.1e-6 of the largest dissipated energy, energy mode
-#: mix 1.8e-4 of the largest delta (the serial Woodbury path against the parallel direct
-#: one, Newton accepted at fem.tolerance = 1e-8; not understood yet, issue #15)
+#: measured on 2 ranks (fem.steps = 30): the FE's coupled law with the traction mode mix
+#: drifts from the serial run as the zone grows, 1.1e-6 of the largest dissipated energy
+#: (loads and openings within 1e-6; the serial paths agree with each other to 1e-11; not
+#: understood yet, issue #15). The energy mode mix drifted 1.8e-4 until each spring took
+#: its own count of sub-intervals.
 _FE_COUPLED_DRIFT = [pytest.mark.slow,
                      pytest.mark.xfail(strict=True, reason="the FE coupled law on 2 ranks "
                                        "drifts from serial beyond 1e-6 (issue #15)")]
@@ -54,3 +57,27 @@ _FE_COUPLED_DRIFT = [pytest.mark.slow,
 ])
 def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial, more):
     fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30, **more}))
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("loading", [
+    # elastic, with crack-face contact: 0.2 mm lever steps solved in one Newton iteration
+    {"loading.max_delta": 0.6, "loading.steps": 3},
+    # the report's quick run past the peak (2 ranks: ~15 s wall on an idle machine)
+    pytest.param({"loading.max_delta": 2.2, "loading.steps": 22}, marks=pytest.mark.slow),
+])
+def test_cdbbm_quick_mmb_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, loading):
+    """The report's quick MMB-BK at β = 0.5 (:data:`verification.mmb_bk.QUICK`).
+
+    Under MPI it takes the full-space Newton (GMRES on an old LU: the contact condensation
+    is serial), where |b| is the lever's penalty force (1e9–3e10 N): converged at 1e-12 |b|,
+    the load was off by up to ~4e-4 N, 2–8e-6 of the peak, before Newton tightened its
+    converged iterates (:func:`cdbbm_fx.solve.newton.tighten`); the serial run is
+    condensed and exact.
+    """
+    if MPI.COMM_WORLD.size == 1:
+        pytest.skip("compares a parallel run with a serial one (run under mpiexec -n 2)")
+    scene = create_scene("mmb", {**ratio_overrides(0.5), **QUICK["cdbbm"], **loading})
+    _, serial = cdbbm_parallel_matches_serial(scene)
+    if loading["loading.steps"] > 3:
+        assert serial[-1]["failed_springs"] > 0  # past the peak: the crack grew
