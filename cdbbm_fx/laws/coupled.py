@@ -297,13 +297,11 @@ def _energy_rule(
     Integrated on the intact springs that are damaged or reach onset on this step (a
     virgin spring's threshold is r = 1 at every mixity; r is convex along the straight
     path, so its largest value is at an end), in sub-intervals over which the mixity
-    μ = m_n² of the spring moves by at most :data:`_MIXITY_STEP` (μ is monotone along a
-    straight path), up to :data:`_ENERGY_INTERVALS`; one where it does not move (a
-    proportional step is exact in one). Each spring takes its own count (a power of two),
-    so its result does not depend on the other springs evaluated with it (the partition).
-    Measured on the non-proportional paths of ``tests/unit/laws/test_energy_mix.py`` in
-    steps of a quarter leg: the energy to failure within 1e-3 of that with steps of 1/256
-    (2e-3 with 1/16).
+    μ = m_n² of every such spring moves by at most :data:`_MIXITY_STEP` (μ is monotone
+    along a straight path), up to :data:`_ENERGY_INTERVALS`; one where it does not move
+    (a proportional step is exact in one). Measured on the non-proportional paths of
+    ``tests/unit/laws/test_energy_mix.py`` in steps of a quarter leg: the energy to failure
+    within 1e-3 of that with steps of 1/256 (2e-3 with 1/16).
     """
     assert state.damage is not None and state.dissipated is not None
     assert state.failure_energy is not None
@@ -317,18 +315,14 @@ def _energy_rule(
     failure_energy = state.failure_energy.copy()
     loading = np.zeros(d.shape, dtype=np.bool_)
     dd_dn, dd_ds = np.zeros(d.shape), np.zeros(d.shape)
-    # each spring's own count of sub-intervals, rounded up to a power of two (a few groups):
-    # a count shared by all rows would make a spring's result depend on which springs are
-    # evaluated with it, i.e. on the MPI partition
-    wanted = np.ceil(np.abs(mu_new - mu_old) / _MIXITY_STEP)
-    intervals = np.minimum(2 ** np.ceil(np.log2(np.maximum(wanted, 1.0))), _ENERGY_INTERVALS)
-    for count in np.unique(intervals[rows]):
-        group = rows & (intervals == count)
-        out = integrate_energy_mix(law, state, dn, ds, group, int(count))
-        loading[group] = out.damage > state.damage[group]
-        d[group], dissipated[group] = out.damage, out.dissipated
-        failure_energy[group] = np.where(out.failed, out.dissipated, out.dissipated_shear)
-        dd_dn[group], dd_ds[group] = out.dd_dn, out.dd_ds
+    if np.any(rows):
+        wanted = np.ceil(np.max(np.abs(mu_new - mu_old)[rows]) / _MIXITY_STEP)
+        out = integrate_energy_mix(law, state, dn, ds, rows,
+                                   int(np.clip(wanted, 1, _ENERGY_INTERVALS)))
+        loading[rows] = out.damage > state.damage[rows]
+        d[rows], dissipated[rows] = out.damage, out.dissipated
+        failure_energy[rows] = np.where(out.failed, out.dissipated, out.dissipated_shear)
+        dd_dn[rows], dd_ds[rows] = out.dd_dn, out.dd_ds
     return d, dissipated, failure_energy, loading, dd_dn, dd_ds
 
 
