@@ -34,6 +34,22 @@ solutions of the load pattern and of the pairs that left their reference block; 
 193 s on the Woodbury path on u that ``reference_fem.algebra.CONDENSED = False`` keeps);
 under MPI it factorizes every Newton iteration.
 
+Two ranks (``--np 2``) against one, measured in session 10 on the idle 2-core machine, the
+DCB at dx = 0.125, dy = 0.05 mm (9600 sub-blocks, 300 steps; issue #14 asks ≥ 1.6×):
+
+- CDBBM: 10.9 s wall serial, 11.7 s on 2 ranks (0.93×; 168 s and 909 s when the issue
+  was filed). Not reached. What bounds it: the condensed path's cost per Newton
+  iteration is fixed, not the mesh's: 2107 iterations of ≈ 5 ms, the law on the springs
+  that changed (7.4 s serial, 9.2 s the slower rank on 2: NumPy calls on short arrays,
+  whose number does not fall with the springs per rank) and the Woodbury solve in the
+  springs' space (4.8 s, 5.7 s: replicated on every rank, plus its collectives). Only the
+  mesh-sized work divides among ranks, and it is about 1 s here.
+- FE: 6.5 s serial, 73 s on 2 ranks (284 distributed MUMPS factorizations, one per
+  Newton iteration; the condensed path is serial). GMRES on an old LU instead (the
+  CDBBM's parallel path, tried) took 110 s: 103 factorizations, and 81 s in the Krylov
+  iterations' distributed triangular solves. A condensed FE path under MPI is what would
+  change this.
+
 It asserts nothing (speed targets live here, not in unit tests). Run: ``make benchmark``
 or ``.venv/bin/python benchmarks/suite.py [--fine] [--np 2] [--cases dcb,mmb]
 [--methods cdbbm,fem] [--set KEY=VALUE ...] [--json FILE]``.
