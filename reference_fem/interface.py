@@ -31,6 +31,8 @@ frictionless. All arrays are vectorised over pairs; there is no Python loop per 
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -41,6 +43,7 @@ from cdbbm_fx.laws.bilinear import (
     CohesiveResponse,
     CohesiveState,
     MixedModeLaw,
+    ModeMix,
     dissipated_energy_density,
     evaluate_cohesive,
     failure_progress,
@@ -256,11 +259,21 @@ class InterfaceSprings:
         pairs: The node pairs.
         law: The interface law per unit area (shared with the CDBBM).
         contact_stiffness: Compressive penalty per area on pre-cracked area (N/mm³).
+        comm: The mesh's communicator: the energy mode mix then takes its sub-interval
+            count over every rank's pairs (``reduce_max`` of ``evaluate_cohesive``; every
+            rank evaluates its pairs at once).
     """
 
-    def __init__(self, pairs: NodePairs, law: MixedModeLaw, contact_stiffness: float) -> None:
+    def __init__(self, pairs: NodePairs, law: MixedModeLaw, contact_stiffness: float,
+                 comm: Any = None) -> None:
         self.pairs = pairs
         self.law = law
+        #: the energy mode mix's collective maximum over the ranks (evaluate_cohesive)
+        self.reduce_max: Callable[[float], float] | None = None
+        if comm is not None and comm.size > 1 and law.mode_mix is ModeMix.ENERGY:
+            from mpi4py import MPI
+
+            self.reduce_max = functools.partial(comm.allreduce, op=MPI.MAX)
         self.contact_stiffness = float(contact_stiffness)
         self.cohesive = np.flatnonzero(pairs.area_cohesive > 0.0).astype(np.int32)
         self.contact = np.flatnonzero(pairs.area_contact > 0.0).astype(np.int32)
@@ -327,7 +340,8 @@ class InterfaceSprings:
         n = self.size
         area = self.pairs.area_cohesive
         c = self.cohesive
-        resp, trial = evaluate_cohesive(self.law, dn[c], ds[c], state)
+        resp, trial = evaluate_cohesive(self.law, dn[c], ds[c], state,
+                                        reduce_max=self.reduce_max)
         loading = (resp.normal_tangent != resp.normal_secant) | (
             resp.shear_tangent != resp.shear_secant)
         fn, fs = np.zeros(n), np.zeros(n)

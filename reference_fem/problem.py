@@ -68,7 +68,7 @@ def create_problem(config: FEMConfig, comm: Any) -> FEMProblem:
     V = create_displacement_space(split.msh, config)
     a_form, _ = create_elasticity_form(V, config)
     pairs = locate_node_pairs(V, split, config.thickness)
-    springs = InterfaceSprings(pairs, config.law, config.contact_stiffness)
+    springs = InterfaceSprings(pairs, config.law, config.contact_stiffness, comm)
     loading = create_loading(config, V, split)
     system = PairSystem(a_form, loading.bcs, springs, loading.constrained, loading.fhat,
                         lu_package=config.lu_package, prefix=config.petsc_prefix)

@@ -130,6 +130,7 @@ two; a failed spring has damage 1.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 from typing import NamedTuple, Self
@@ -798,6 +799,7 @@ def evaluate_cohesive(
     state: CohesiveState,
     *,
     book_failures: bool = True,
+    reduce_max: Callable[[float], float] | None = None,
 ) -> tuple[CohesiveResponse, CohesiveState]:
     r"""Tractions, stiffnesses and failure of an array of springs for given openings.
 
@@ -814,6 +816,12 @@ def evaluate_cohesive(
         book_failures: Compute the failure energy of the springs that fail here (the work
             up to their failure point, :func:`book_failures`). An iteration that accepts
             only its last trial can leave it out and book the accepted trial once.
+        reduce_max: The largest value of a float over the other ranks' springs evaluated
+            at the same time (a collective ``allreduce(MAX)``), or None: the coupled law's
+            energy mode mix takes its step's sub-interval count over all springs evaluated
+            together, which are the rank's only (:func:`cdbbm_fx.laws.coupled._energy_rule`).
+            Give it when every rank evaluates its springs here at once, so that a parallel
+            run repeats the serial one.
 
     Returns:
         ``(response, trial_state)``.
@@ -827,7 +835,7 @@ def evaluate_cohesive(
     if law.coupled:
         from cdbbm_fx.laws.coupled import evaluate_coupled
 
-        return evaluate_coupled(law, dn, ds, state)
+        return evaluate_coupled(law, dn, ds, state, reduce_max)
     lan, las = law.normal, law.shear
     failed_old = state.failed
     kn_old, ks_old = state.kappa_normal, state.kappa_shear

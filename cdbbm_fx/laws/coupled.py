@@ -50,6 +50,7 @@ the style of Camanho & Dávila (2002) whose tractions fall to zero at failure:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -290,7 +291,8 @@ def _traction_rule(
 
 
 def _energy_rule(
-    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState,
+    reduce_max: Callable[[float], float] | None = None,
 ) -> _RuleResult:
     """:func:`_traction_rule` for the energy mode mix (:mod:`cdbbm_fx.laws.energy_mix`).
 
@@ -315,8 +317,13 @@ def _energy_rule(
     failure_energy = state.failure_energy.copy()
     loading = np.zeros(d.shape, dtype=np.bool_)
     dd_dn, dd_ds = np.zeros(d.shape), np.zeros(d.shape)
+    # one count for all springs evaluated together (a spring's own count would make the
+    # law jump where it changes: the quick FE MMB-BK at β = 0.8 stalled); under MPI the
+    # largest over every rank's springs (``reduce_max``), as one rank has them all
+    wanted = float(np.ceil(np.max(np.abs(mu_new - mu_old)[rows], initial=0.0) / _MIXITY_STEP))
+    if reduce_max is not None:
+        wanted = reduce_max(wanted)
     if np.any(rows):
-        wanted = np.ceil(np.max(np.abs(mu_new - mu_old)[rows]) / _MIXITY_STEP)
         out = integrate_energy_mix(law, state, dn, ds, rows,
                                    int(np.clip(wanted, 1, _ENERGY_INTERVALS)))
         loading[rows] = out.damage > state.damage[rows]
@@ -327,7 +334,8 @@ def _energy_rule(
 
 
 def evaluate_coupled(
-    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState
+    law: MixedModeLaw, dn: FloatArray, ds: FloatArray, state: CohesiveState,
+    reduce_max: Callable[[float], float] | None = None,
 ) -> tuple[CohesiveResponse, CohesiveState]:
     """:func:`cdbbm_fx.laws.bilinear.evaluate_cohesive` for a law with ``coupled = True``."""
     from cdbbm_fx.laws.bilinear import CohesiveResponse, CohesiveState, ModeMix
@@ -335,7 +343,8 @@ def evaluate_coupled(
     lan, las = law.normal, law.shear
     failed_old = state.failed
     if law.mode_mix is ModeMix.ENERGY:
-        d, dissipated, failure_energy, loading, dd_dn, dd_ds = _energy_rule(law, dn, ds, state)
+        d, dissipated, failure_energy, loading, dd_dn, dd_ds = _energy_rule(law, dn, ds, state,
+                                                                            reduce_max)
     else:
         d, dissipated, failure_energy, loading, dd_dn, dd_ds = _traction_rule(law, dn, ds, state)
     failed = failed_old | (d >= 1.0)

@@ -27,6 +27,8 @@ crack face; compression across it is then contact's job (``effects.contact``).
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any, ClassVar, override
 
 import numpy as np
@@ -151,6 +153,12 @@ class CohesiveTerm(SpringTermBase):
         self.flip_limit = 2  # branch switches before a spring keeps its secant
         self._reset_flips()
         self._count = ctx.comm.allreduce(springs.size)
+        #: the energy mode mix's collective maximum over the ranks (evaluate_cohesive)
+        self._reduce_max: Callable[[float], float] | None = None
+        if ctx.comm.size > 1 and law.mode_mix is ModeMix.ENERGY:
+            from mpi4py import MPI
+
+            self._reduce_max = functools.partial(ctx.comm.allreduce, op=MPI.MAX)
         if self._count == 0:
             raise ValueError(
                 "effects.cohesive is on but the potential-fracture region is empty: no "
@@ -190,7 +198,8 @@ class CohesiveTerm(SpringTermBase):
         """:meth:`update` at given openings δ_n, δ_s [mm] of this rank's springs (collective)."""
         base = self.trial if monotone else self.state
         # failure energies are booked once, for the accepted trial (commit)
-        response, trial = evaluate_cohesive(self.law, normal, shear, base, book_failures=False)
+        response, trial = evaluate_cohesive(self.law, normal, shear, base, book_failures=False,
+                                            reduce_max=self._reduce_max)
         trial.failed |= self.state.failed
         kn = np.where(trial.failed, 0.0, self.areas * response.normal_secant)
         ks = np.where(trial.failed, 0.0, self.areas * response.shear_secant)
@@ -235,7 +244,7 @@ class CohesiveTerm(SpringTermBase):
             ``−G_iᵀ F`` on sub-block i and ``+G_jᵀ F`` on j).
         """
         response, trial = evaluate_cohesive(self.law, normal, shear, self.state,
-                                            book_failures=False)
+                                            book_failures=False, reduce_max=self._reduce_max)
         trial.failed |= self.state.failed
         failed = trial.failed
         tn = np.where(failed, 0.0, response.normal_traction)

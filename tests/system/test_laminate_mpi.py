@@ -2,7 +2,8 @@
 """A ply with the BK criterion under ``mpiexec -n 2``: the serial result to 1e-6 (issue #15).
 
 The FE reference on a coarse MMB (mixed mode, so BK's mode ratio matters) with the
-criterion law (with the coupled law: a known drift, slow); the CDBBM with the coupled law
+criterion law and the coupled law's energy mode mix (its traction mode mix: a known drift,
+slow); the CDBBM with the coupled law
 (both mode mixes) on a coarse DCB and on a coarse MMB whose lever's two load points the
 partition puts on different ranks (the narrower columns of ``mesh.fine_dx`` on the crack
 path move the cut left of mid-span), and the report's quick MMB-BK. Skips on one rank.
@@ -38,14 +39,12 @@ def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, cas
     assert serial[-1]["dissipated_energy"] > 0.0  # the interface did soften
 
 
-#: measured on 2 ranks (fem.steps = 30): the FE's coupled law drifts from the serial run as
-#: the zone grows. Traction mode mix: 1.1e-6 of the largest dissipated energy (loads and
-#: openings within 1e-6; the serial paths agree with each other to 1e-11; not understood
-#: yet). Energy mode mix: 1.8e-4 of the largest delta; its sub-interval count is the
-#: largest over the springs evaluated together (cdbbm_fx.laws.coupled._energy_rule), so a
-#: spring's result depends on the partition. Each spring's own count (a power of two)
-#: removed the drift but made the law discontinuous where the count changes, and the
-#: quick FE MMB-BK at β = 0.8 then stalled at step 366 (measured; reverted). Issue #15.
+#: measured on 2 ranks (fem.steps = 30): the FE's coupled law with the traction mode mix
+#: drifts from the serial run as the zone grows, 1.1e-6 of the largest dissipated energy
+#: (loads and openings within 1e-6; the serial paths agree with each other to 1e-11; not
+#: understood yet, issue #15). The energy mode mix drifted 1.8e-4 of the largest delta
+#: while its sub-interval count was the largest over the rank's springs only (now over all
+#: ranks: ``reduce_max`` of ``evaluate_cohesive``).
 _FE_COUPLED_DRIFT = [pytest.mark.slow,
                      pytest.mark.xfail(strict=True, reason="the FE coupled law on 2 ranks "
                                        "drifts from serial beyond 1e-6 (issue #15)")]
@@ -55,8 +54,7 @@ _FE_COUPLED_DRIFT = [pytest.mark.slow,
 @pytest.mark.parametrize("more", [
     {},
     pytest.param({"cohesive.mixed_mode": "coupled"}, marks=_FE_COUPLED_DRIFT),
-    pytest.param({"cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy"},
-                 marks=_FE_COUPLED_DRIFT),
+    {"cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy"},
 ])
 def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial, more):
     fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30, **more}))
