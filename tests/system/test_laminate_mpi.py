@@ -40,11 +40,12 @@ def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, cas
 
 
 #: measured on 2 ranks (fem.steps = 30): the FE's coupled law with the traction mode mix
-#: drifts from the serial run as the zone grows, 1.1e-6 of the largest dissipated energy
-#: (loads and openings within 1e-6; the serial paths agree with each other to 1e-11; not
-#: understood yet, issue #15). The energy mode mix drifted 1.8e-4 of the largest delta
-#: while its sub-interval count was the largest over the rank's springs only (now over all
-#: ranks: ``reduce_max`` of ``evaluate_cohesive``).
+#: differs from the serial run in the dissipated energy by 1.1e-6 of its largest value:
+#: one jump at step 17, where the 8th pair fails, while loads and elastic energy agree to
+#: 2e-10 at every step (a failure booked differently, not the mechanics; the serial paths
+#: agree with each other to 1e-11; not understood yet, issue #15). The energy mode mix
+#: drifted 1.8e-4 of the largest delta while its sub-interval count was the largest over
+#: the rank's springs only (now over all ranks: ``reduce_max`` of ``evaluate_cohesive``).
 _FE_COUPLED_DRIFT = [pytest.mark.slow,
                      pytest.mark.xfail(strict=True, reason="the FE coupled law on 2 ranks "
                                        "drifts from serial beyond 1e-6 (issue #15)")]
