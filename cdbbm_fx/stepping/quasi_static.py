@@ -73,7 +73,7 @@ STALL_LIMIT = 3
 #: (fraction of a spring's initial stiffness) and falling.
 POLISH_BELOW = 1e-3
 #: A converged Newton iterate is tightened (:func:`cdbbm_fx.solve.newton.tighten`: full
-#: steps kept while they lower |r|) down to this times |b|.
+#: steps kept while they lower ‖r‖) down to this times ‖b‖.
 TIGHTEN_BELOW = 1e-15
 
 
