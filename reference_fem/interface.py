@@ -31,8 +31,6 @@ frictionless. All arrays are vectorised over pairs; there is no Python loop per 
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -43,11 +41,11 @@ from cdbbm_fx.laws.bilinear import (
     CohesiveResponse,
     CohesiveState,
     MixedModeLaw,
-    ModeMix,
     dissipated_energy_density,
     evaluate_cohesive,
     failure_progress,
     opening_direction,
+    rank_maximum,
 )
 
 from .mesh import LOWER_BONDED, LOWER_CRACKED, UPPER_BONDED, UPPER_CRACKED, SplitMesh
@@ -269,11 +267,7 @@ class InterfaceSprings:
         self.pairs = pairs
         self.law = law
         #: the energy mode mix's collective maximum over the ranks (evaluate_cohesive)
-        self.reduce_max: Callable[[float], float] | None = None
-        if comm is not None and comm.size > 1 and law.mode_mix is ModeMix.ENERGY:
-            from mpi4py import MPI
-
-            self.reduce_max = functools.partial(comm.allreduce, op=MPI.MAX)
+        self.reduce_max = rank_maximum(law, comm)
         self.contact_stiffness = float(contact_stiffness)
         self.cohesive = np.flatnonzero(pairs.area_cohesive > 0.0).astype(np.int32)
         self.contact = np.flatnonzero(pairs.area_contact > 0.0).astype(np.int32)
@@ -412,11 +406,12 @@ class InterfaceSprings:
         ks = resp.shear_tangent if shear is None else shear
         parts = [kn, -kn, -kn, kn, ks, -ks, -ks, ks]
         if self.law.coupled:
-            consistent = normal is None and shear is None
-            kns = resp.normal_shear_tangent if consistent else np.zeros_like(kn)
-            ksn = resp.shear_normal_tangent if consistent else np.zeros_like(ks)
             if cross is not None:
                 kns, ksn = cross
+            elif normal is None and shear is None:  # the consistent tangent
+                kns, ksn = resp.normal_shear_tangent, resp.shear_normal_tangent
+            else:
+                kns, ksn = np.zeros_like(kn), np.zeros_like(ks)
             parts += [kns, -kns, -kns, kns, ksn, -ksn, -ksn, ksn]
         return np.concatenate(parts)
 

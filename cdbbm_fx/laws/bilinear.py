@@ -133,7 +133,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple, Self
+from typing import Any, NamedTuple, Self
 
 import numpy as np
 import numpy.typing as npt
@@ -151,6 +151,7 @@ __all__ = [
     "evaluate_cohesive",
     "failure_progress",
     "opening_direction",
+    "rank_maximum",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -1024,6 +1025,22 @@ def dissipated_energy_density(law: MixedModeLaw, state: CohesiveState) -> FloatA
         return np.asarray(np.where(state.failed, fe, state.dissipated), dtype=np.float64)
     intact = law.normal.dissipated(state.kappa_normal) + law.shear.dissipated(state.kappa_shear)
     return np.asarray(np.where(state.failed, fe, intact), dtype=np.float64)
+
+
+def rank_maximum(law: MixedModeLaw, comm: Any) -> Callable[[float], float] | None:
+    """The ``reduce_max`` of :func:`evaluate_cohesive` for ``law`` on ``comm``, or None.
+
+    A collective ``allreduce(MAX)`` on more than one rank when the law needs it (the
+    coupled law's energy mode mix); None otherwise, so nothing else pays a collective.
+    The caller must evaluate every rank's springs at once.
+    """
+    if law.mode_mix is not ModeMix.ENERGY or comm is None or comm.size <= 1:
+        return None
+    import functools
+
+    from mpi4py import MPI
+
+    return functools.partial(comm.allreduce, op=MPI.MAX)
 
 
 def failure_progress(law: MixedModeLaw, state: CohesiveState) -> FloatArray:

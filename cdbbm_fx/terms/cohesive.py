@@ -27,8 +27,6 @@ crack face; compression across it is then contact's job (``effects.contact``).
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable
 from typing import Any, ClassVar, override
 
 import numpy as np
@@ -43,6 +41,7 @@ from cdbbm_fx.laws.bilinear import (
     dissipated_energy_density,
     evaluate_cohesive,
     failure_progress,
+    rank_maximum,
 )
 from cdbbm_fx.laws.elastic import create_elastic_law
 from cdbbm_fx.scene import Scene
@@ -154,11 +153,7 @@ class CohesiveTerm(SpringTermBase):
         self._reset_flips()
         self._count = ctx.comm.allreduce(springs.size)
         #: the energy mode mix's collective maximum over the ranks (evaluate_cohesive)
-        self._reduce_max: Callable[[float], float] | None = None
-        if ctx.comm.size > 1 and law.mode_mix is ModeMix.ENERGY:
-            from mpi4py import MPI
-
-            self._reduce_max = functools.partial(ctx.comm.allreduce, op=MPI.MAX)
+        self._reduce_max = rank_maximum(law, ctx.comm)
         if self._count == 0:
             raise ValueError(
                 "effects.cohesive is on but the potential-fracture region is empty: no "
