@@ -25,6 +25,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from cdbbm_fx.params import SECTIONS, ParameterError, ParameterWarning
+from cdbbm_fx.run.folder_lock import FolderBusy
 from cdbbm_fx.plugins import command_hooks, load_method, method_names
 from cdbbm_fx.run.status import EXIT_BAD_INPUT
 from cdbbm_fx.scene import CASES, create_scene
@@ -166,7 +167,7 @@ def _run_collectively(args: argparse.Namespace) -> int:
     comm = MPI.COMM_WORLD
     try:
         return _run(args)
-    except ParameterError:
+    except (ParameterError, FolderBusy):  # raised on every rank alike
         raise
     except Exception as err:
         if args.debug:
@@ -205,7 +206,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return _run_collectively(args)
             if args.command in args.handlers:
                 return int(args.handlers[args.command](args))
-        except ParameterError as err:
+        except (ParameterError, FolderBusy) as err:
             print(f"cdbbm: error: {err}", file=sys.stderr)
             return EXIT_BAD_INPUT
     return EXIT_BAD_INPUT

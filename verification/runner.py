@@ -61,13 +61,45 @@ def case_defaults(case: str) -> dict[str, Any]:
 #: Seconds one run may take before it is stopped (a stuck run must not hold the report).
 TIMEOUT_S = 3600.0
 
-#: Runs in progress, stopped when the report is interrupted.
-_LIVE: set[subprocess.Popen[bytes]] = set()
+class _LiveRuns:
+    """The run processes of one :func:`run_all`, stopped together when it is interrupted.
 
+    Starting a process and stopping them all are serialised by one lock, and a stopped set
+    starts no more: a worker thread that is between its reuse check and its ``Popen`` when
+    the interrupt arrives would otherwise start a run nobody stops, which then writes its
+    folder alongside the next study that resumes it.
+    """
 
-def _stop_live() -> None:
-    for proc in list(_LIVE):
-        proc.kill()
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._procs: set[subprocess.Popen[bytes]] = set()
+        self._stopped = False
+
+    def start(self, command: list[str], stderr: Any) -> subprocess.Popen[bytes] | None:
+        """The started process, or None once the set is stopped."""
+        with self._lock:
+            if self._stopped:
+                return None
+            proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=stderr)
+            self._procs.add(proc)
+            return proc
+
+    def discard(self, proc: subprocess.Popen[bytes]) -> None:
+        with self._lock:
+            self._procs.discard(proc)
+
+    def stop(self) -> None:
+        """Kill the runs in progress and wait for them; start no more."""
+        with self._lock:
+            self._stopped = True
+            procs = list(self._procs)
+        for proc in procs:
+            proc.kill()
+        for proc in procs:
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:  # unkillable (D state): nothing more to do
+                pass
 
 
 def _terminate(signum: int, frame: Any) -> None:
@@ -231,7 +263,7 @@ def _completed(folder: Path) -> bool:
     return _reusable(folder) is not None
 
 
-def _execute(spec: RunSpec, folder: Path) -> RunOutput:
+def _execute(spec: RunSpec, folder: Path, live: _LiveRuns) -> RunOutput:
     info_done = _reusable(folder)
     if info_done is not None:
         done = load_run(spec, folder)
@@ -241,16 +273,24 @@ def _execute(spec: RunSpec, folder: Path) -> RunOutput:
     t0 = time.perf_counter()
     folder.mkdir(parents=True, exist_ok=True)
     log = folder / "stderr.txt"
+    timed_out = threading.Event()
     with open(log, "w", encoding="utf-8") as err:
-        proc = subprocess.Popen(spec.command(folder), stdout=subprocess.DEVNULL, stderr=err)
-        _LIVE.add(proc)
-        timer = threading.Timer(TIMEOUT_S, proc.kill)  # a stuck run must not hold the report
+        proc = live.start(spec.command(folder), err)
+        if proc is None:
+            raise KeyboardInterrupt  # the study is being stopped
+        running = proc
+
+        def time_out() -> None:  # a stuck run must not hold the report
+            timed_out.set()
+            running.kill()
+
+        timer = threading.Timer(TIMEOUT_S, time_out)
         timer.start()
         try:
             _, status, usage = os.wait4(proc.pid, 0)  # the child's own CPU time
         finally:
             timer.cancel()
-            _LIVE.discard(proc)
+            live.discard(proc)
         proc.returncode = os.waitstatus_to_exitcode(status)
     info: dict[str, Any] = {
         "returncode": proc.returncode,
@@ -258,7 +298,7 @@ def _execute(spec: RunSpec, folder: Path) -> RunOutput:
         "cpu_time_s": usage.ru_utime + usage.ru_stime,
         "code": code_fingerprint(),
     }
-    if proc.returncode == -9:
+    if timed_out.is_set():
         info["stderr"] += f"\nstopped after {TIMEOUT_S:g} s"
     info["process_time_s"] = time.perf_counter() - t0
     (folder / "process.json").write_text(json.dumps(info), encoding="utf-8")
@@ -301,10 +341,11 @@ def run_all(
     results: dict[str, RunOutput] = {}
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if main else None
+    live = _LiveRuns()
     try:
-        _pool(unique, root, workers, est, results, progress)
+        _pool(unique, root, workers, est, results, progress, live)
     except BaseException:  # interrupted: stop the runs in progress (completed ones stay)
-        _stop_live()
+        live.stop()
         raise
     finally:
         if main:
@@ -313,12 +354,13 @@ def run_all(
 
 
 def _pool(unique: list[RunSpec], root: Path, workers: int, est: dict[str, float],
-          results: dict[str, RunOutput], progress: Callable[[str], None]) -> None:
+          results: dict[str, RunOutput], progress: Callable[[str], None],
+          live: _LiveRuns) -> None:
     t0 = time.perf_counter()
     spent = {"measured": 0.0, "estimated": 0.0}
     pool = ThreadPoolExecutor(max_workers=max(1, workers))
     try:
-        futures = {pool.submit(_execute, s, root / s.key): s for s in unique}
+        futures = {pool.submit(_execute, s, root / s.key, live): s for s in unique}
         for i, fut in enumerate(as_completed(futures), 1):
             spec = futures[fut]
             out = fut.result()

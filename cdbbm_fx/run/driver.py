@@ -33,6 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from cdbbm_fx.params import ParameterError
+from cdbbm_fx.run.folder_lock import folder_lock
 from cdbbm_fx.run.guards import StepGuard
 from cdbbm_fx.run.history import HistoryWriter, write_json_atomic
 from cdbbm_fx.run.ledger import EnergyLedger
@@ -182,14 +183,20 @@ def run_model(
         converge, a failed check) returns with ``status: failed``; an unexpected error
         is raised after the summary (``status: error``) is written.
     """
-    scene, comm = model.scene, model.comm
-    rank0 = comm.rank == 0
-    t_start = time.perf_counter()
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         check_out_dir(out)
-        if rank0:
-            out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out, model.comm):
+        return _run_locked(model, stepping, out, progress, resume, observer)
+
+
+def _run_locked(model: Any, stepping: SteppingBase, out: Path | None, progress: bool,
+                resume: bool,
+                observer: Callable[[dict[str, float], Record], None] | None) -> RunResult:
+    """:func:`run_model` while this run holds its folder."""
+    scene, comm = model.scene, model.comm
+    rank0 = comm.rank == 0
+    t_start = time.perf_counter()
     ledger = EnergyLedger()
     restart = Restart(comm, scene, model.method, stepping, ledger, out, resume)
     writer = HistoryWriter(out / "history.csv" if (out is not None and rank0) else None,

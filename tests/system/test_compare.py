@@ -119,7 +119,7 @@ def test_a_user_scene_with_a_gmsh_mesh_against_its_finest_run(tmp_path):
     data = json.loads((out / "compare.json").read_text())
     assert data["reference"] == "the finest cdbbm run (steps=40)"
     rows = data["methods_summary"]["cdbbm"]["rows"]
-    assert [r["status"] for r in rows] == ["completed"] * 3
+    assert [r["status"] for r in rows] == ["completed"] * 3, [r.get("reason") for r in rows]
     assert rows[2]["error"] == 0.0  # the reference itself
     assert rows[0]["error"] > 0.0
     assert rows[0]["cells"] == 60  # the file's mesh: 30 columns, one row per arm
@@ -167,4 +167,4 @@ def test_an_interrupted_study_continues_where_it_stopped(tmp_path):
     reused = sum(" reused " in line for line in lines)
     assert len(lines) == 3 and 1 <= reused < 3  # the finished ones reused, the rest made
     rows = json.loads((out / "compare.json").read_text())["methods_summary"]["cdbbm"]["rows"]
-    assert [r["status"] for r in rows] == ["completed"] * 3
+    assert [r["status"] for r in rows] == ["completed"] * 3, [r.get("reason") for r in rows]
