@@ -38,7 +38,9 @@ Robustness:
   contact-only steps.
 * A spring that fails in an accepted iterate stays failed for the rest of the step
   (:func:`latch_failures`); an iterate whose history the law rejects (a wild predictor
-  that fails the whole ligament) stops the solve, which is then cut.
+  that fails the whole ligament) stops the solve, which is then cut. At convergence its
+  history is booked at the converged openings, like every other spring's
+  (:func:`_book_failures_at_converged`), so it does not depend on the Newton path.
 * Convergence: :math:`\|r\|_2 \le \mathrm{tol}\cdot\max(|\lambda|\,\|\hat f\|, F_0)` and
   :math:`|g| \le \mathrm{tol}\cdot|g_0|`, with :math:`g_0` the mismatch at the start of the
   step (the increment asked for).
@@ -151,6 +153,30 @@ def latch_failures(state: CohesiveState, trial: CohesiveState,
     )
 
 
+def _book_failures_at_converged(system: PairSystem, space: Any, start: CohesiveState,
+                                 state: CohesiveState, resp: SpringResponse) -> SpringResponse:
+    """The converged response with the step's latched failures booked at the converged point.
+
+    :func:`latch_failures` freezes a spring at the first iterate in which it fails, so its
+    history (κ, failure energy) would depend on the Newton path, not only on the converged
+    displacement: for the coupled law, whose failure energy follows the mode mix along the
+    step, that made a parallel run (another round-off, another iterate) book a failure
+    differently from a serial one. A latched spring that the law, evaluated from the
+    step's start at the converged openings, also finds failed takes that history instead;
+    one that it finds intact (its opening fell back below the final opening after the
+    latch) keeps the iterate's. Failed springs carry no cohesive traction, so the forces
+    and the residual do not change.
+    """
+    latched = np.asarray(state.failed & ~start.failed, dtype=np.bool_)
+    if not _any_ranks(system, bool(np.any(latched))):
+        return resp
+    final = space.evaluate(start)
+    rebook = latched & np.asarray(final.cohesive.newly_failed, dtype=np.bool_)
+    if not _any_ranks(system, bool(np.any(rebook))):
+        return resp
+    return space.evaluate(latch_failures(state, final.trial, rebook))
+
+
 class Constraint(NamedTuple):
     r"""Linear step constraint :math:`\alpha\, c^T u + \beta\lambda = \gamma`.
 
@@ -233,6 +259,7 @@ def solve_step(
     springs = system.springs
     alpha, beta, gamma = constraint.alpha, constraint.beta, constraint.gamma
     space = system.step(u, state, constraint.functional)
+    start = state  # the converged history; ``state`` takes the step's latched failures
     resp = space.evaluate(state)
     rn = space.residual(lam, resp)
     n = springs.size
@@ -260,6 +287,7 @@ def solve_step(
             reason = "non-finite residual"
             break
         if rn <= tolerance * f_ref and abs(g) <= tolerance * g_ref:
+            resp = _book_failures_at_converged(system, space, start, state, resp)
             space.finish()
             return StepOutcome(True, lam, it, rn, resp, secant_all, line_searches, "converged")
         history.append(rn)

@@ -2,8 +2,7 @@
 """A ply with the BK criterion under ``mpiexec -n 2``: the serial result to 1e-6 (issue #15).
 
 The FE reference on a coarse MMB (mixed mode, so BK's mode ratio matters) with the
-criterion law and the coupled law's energy mode mix (its traction mode mix: a known drift,
-slow); the CDBBM with the coupled law
+criterion law and the coupled law (both mode mixes); the CDBBM with the coupled law
 (both mode mixes) on a coarse DCB and on a coarse MMB whose lever's two load points the
 partition puts on different ranks (the narrower columns of ``mesh.fine_dx`` on the crack
 path move the cut left of mid-span), and the report's quick MMB-BK. Skips on one rank.
@@ -39,25 +38,23 @@ def test_cdbbm_ply_bk_parallel_matches_serial(cdbbm_parallel_matches_serial, cas
     assert serial[-1]["dissipated_energy"] > 0.0  # the interface did soften
 
 
-#: measured on 2 ranks (fem.steps = 30): the FE's coupled law with the traction mode mix
-#: differs from the serial run in the dissipated energy by 1.1e-6 of its largest value:
-#: one jump at step 17, where the 8th pair fails, while loads and elastic energy agree to
-#: 2e-10 at every step (a failure booked differently, not the mechanics; the serial paths
-#: agree with each other to 1e-11; not understood yet, issue #15). The energy mode mix
-#: drifted 1.8e-4 of the largest delta while its sub-interval count was the largest over
-#: the rank's springs only (now over all ranks: ``reduce_max`` of ``evaluate_cohesive``).
-_FE_COUPLED_DRIFT = [pytest.mark.slow,
-                     pytest.mark.xfail(strict=True, reason="the FE coupled law on 2 ranks "
-                                       "drifts from serial beyond 1e-6 (issue #15)")]
-
-
 @pytest.mark.mpi
 @pytest.mark.parametrize("more", [
     {},
-    pytest.param({"cohesive.mixed_mode": "coupled"}, marks=_FE_COUPLED_DRIFT),
+    {"cohesive.mixed_mode": "coupled"},
     {"cohesive.mixed_mode": "coupled", "cohesive.mode_mix": "energy"},
 ])
 def test_fem_ply_bk_parallel_matches_serial(fem_parallel_matches_serial, more):
+    """The FE MMB with BK on 2 ranks.
+
+    The coupled law's traction mode mix differed from serial in the dissipated energy by
+    1.1e-6 of its largest value (one failure at step 17, latched at another Newton iterate
+    on 2 ranks: its κ 0.28064 mm against 0.28108 mm) until failures were booked at the
+    converged openings (:func:`reference_fem.newton._book_failures_at_converged`):
+    1.5e-9 since. The energy mode mix drifted 1.8e-4 of the largest delta while its
+    sub-interval count was the largest over the rank's springs only (now over all ranks:
+    ``reduce_max`` of ``evaluate_cohesive``).
+    """
     fem_parallel_matches_serial(create_scene("mmb", {**PLY_BK, "fem.steps": 30, **more}))
 
 
