@@ -22,17 +22,14 @@ from cdbbm_fx.scene import create_scene
 COARSE = ["--set", "mesh.dx=0.5", "--set", "mesh.dy=0.25", "--set", "loading.steps=30",
           "--set", "output.checkpoint_every=4"]
 #: Tolerances of a resumed (or interrupted) run against the uninterrupted one, relative to
-#: each column's value. Two *uninterrupted* runs of this scene already differ (round-off
-#: that varies from process to process, with OMP/OpenBLAS threads pinned to 1 too):
-#: measured over 13 runs, at most 1e-14 in delta, 4e-10 in the energies, but 2.6e-7 in the
-#: load and 1.6e-8 in the work integrated from it. The load is the reaction of a penalty
-#: spring (k = supports.stiffness·E·B = 1.26e9 N/mm) whose stretch P/k ~ 2e-8 mm is 7–8
-#: digits below the displacements, so it keeps only ~7 digits. The 1e-8 of issue #7 holds
-#: for every column but those two, which get 1e-6; the energy residual W − U − D carries
-#: W's noise and is compared relative to W with W's tolerance.
+#: each column's value: 1e-12 (issue #14: serial runs are bit-reproducible, a resumed one
+#: reproduces the uninterrupted run to 1e-12; measured: identical, session 11). Before
+#: issue #14 two uninterrupted runs differed by up to 2.6e-7 in the load (the reaction of
+#: a stiff penalty spring) and these were 1e-8 and 1e-6. The energy residual W − U − D is
+#: compared relative to W.
 EXACT = ("step", "time", "crack_length", "damaged_springs", "failed_springs")
-TIGHT = {"delta": 1e-8, "elastic_energy": 1e-8, "dissipated_energy": 1e-8,
-         "load": 1e-6, "external_work": 1e-6}
+TIGHT = {"delta": 1e-12, "elastic_energy": 1e-12, "dissipated_energy": 1e-12,
+         "load": 1e-12, "external_work": 1e-12}
 CURVE = EXACT + tuple(TIGHT) + ("energy_residual",)
 
 pytestmark = pytest.mark.usefixtures("serial_only")
@@ -239,7 +236,7 @@ def test_fem_run_interrupted_keeps_its_rows_and_resumes_identically(tmp_path):
     for got, exp in zip(rows, want, strict=False):
         assert got["step"] == exp["step"]
         for c in ("delta", "load", "crack_length"):
-            assert abs(got[c] - exp[c]) <= 1e-6 * max(abs(exp[c]), 1e-12), (c, got, exp)
+            assert abs(got[c] - exp[c]) <= 1e-12 * max(abs(exp[c]), 1e-12), (c, got, exp)
     assert summary["checkpoint"]["step"] == 12 - 12 % 4
     proc = subprocess.run(_cmd(*fem, "--resume", str(out), "--quiet"), capture_output=True,
                           text=True, timeout=300)
@@ -249,4 +246,4 @@ def test_fem_run_interrupted_keeps_its_rows_and_resumes_identically(tmp_path):
     for got, exp in zip(resumed, want, strict=True):
         assert got["step"] == exp["step"]
         for c in ("delta", "load", "crack_length", "dissipated_energy", "external_work"):
-            assert abs(got[c] - exp[c]) <= 1e-6 * max(abs(exp[c]), 1e-12), (c, got, exp)
+            assert abs(got[c] - exp[c]) <= 1e-12 * max(abs(exp[c]), 1e-12), (c, got, exp)
