@@ -66,6 +66,10 @@ from cdbbm_fx.terms.contact import ContactTerm
 __all__ = ["POLISH_BELOW", "STALL_LIMIT", "TIGHTEN_BELOW", "CrackStepState",
            "QuasiStaticCrackStepper", "StepFailure"]
 
+#: The :class:`~cdbbm_fx.solve.nonlinear.SolverCounters` a checkpoint keeps one array each
+#: of (``counter_<name>``); ``fallbacks`` and ``traced`` are in its ``counters`` array.
+_EXTRA_COUNTERS = ("polished", "unpolished", "stall_accepts", "tightening_solves")
+
 #: Newton iterations in a row that do not halve the best residual before a step is given
 #: up as a local snap-back (each wasted iteration costs a solve).
 STALL_LIMIT = 3
@@ -343,6 +347,8 @@ class QuasiStaticCrackStepper:
             "counters": np.array([self.total_iterations, self.total_cuts, self.fallbacks,
                                   self.traced], dtype=np.int64),
         }
+        for name in _EXTRA_COUNTERS:  # the rest of the nonlinear core's counts
+            state[f"counter_{name}"] = np.array(getattr(self.counters, name), dtype=np.int64)
         if isinstance(self._space, CondensedSpace) and self._last_coefficients is not None:
             # the condensed state itself and the order its columns were made in: a resumed
             # run rebuilds them and goes on bit for bit
@@ -368,6 +374,9 @@ class QuasiStaticCrackStepper:
         counters = [int(v) for v in r["counters"]]
         self.total_iterations, self.total_cuts, self.fallbacks = counters[:3]
         self.traced = counters[3] if len(counters) > 3 else 0  # older checkpoints: 3
+        for name in _EXTRA_COUNTERS:  # older checkpoints: none, counted from the resume
+            if f"counter_{name}" in r:
+                setattr(self.counters, name, int(r[f"counter_{name}"]))
         if isinstance(x, CondensedVector):
             space = self._space
             if r["unknowns"].shape != (space.num_local,):

@@ -52,3 +52,6 @@ def test_energy_mode_mix_resumes_from_its_checkpoint(tmp_path):
     # serial: the uninterrupted run to 1e-12 (issue #14), the counts exactly
     assert_resumed_history_matches(resumed.history, full.history,
                                    dict.fromkeys(RESUME_TOLERANCES, 1e-12))
+    for count in ("nonlinear_iterations", "step_cuts", "secant_fallbacks", "snap_back_traces",
+                  "newton_polishes", "newton_tightening_solves"):  # the checkpoint keeps them
+        assert resumed.summary[count] == full.summary[count], count
