@@ -275,7 +275,9 @@ class DynamicCrackStepper:
                                       mode=PETSc.ScatterMode.FORWARD)
                         damped += (1.0 - self.ratio**2) * raw
                         kinetic = self.ratio**2 * raw
-                    x.copy(a)
+                    x.copy(a)  # VecCopy copies the owned entries only: refresh the ghosts,
+                    # which the energies, the contact detection and the checkpoint read
+                    a.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
                     t_done += h
                     step += 1
                     with a.localForm() as loc:

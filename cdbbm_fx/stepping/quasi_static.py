@@ -81,6 +81,14 @@ POLISH_BELOW = 1e-3
 TIGHTEN_BELOW = 1e-15
 
 
+def _copy_with_ghosts(src: Any, dst: Any) -> None:
+    """``dst = src`` with the ghost entries too (``VecCopy`` copies the owned ones only)."""
+    from petsc4py import PETSc
+
+    src.copy(dst)
+    dst.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+
+
 class CrackStepState(NamedTuple):
     """An accepted step.
 
@@ -237,7 +245,7 @@ class QuasiStaticCrackStepper:
         first, first_cuts = 0, 0
         if self._resume is not None:
             first, t_done, step, first_cuts = self._start_from_checkpoint(x)
-        x.copy(committed)
+        _copy_with_ghosts(x, committed)
         try:
             for index in range(first, self.num_steps):
                 t_target = self.times[index]
@@ -251,7 +259,7 @@ class QuasiStaticCrackStepper:
                     self.total_iterations += its
                     if ok:
                         problem.commit(x)
-                        x.copy(committed)
+                        _copy_with_ghosts(x, committed)  # the contact detection reads them
                         t_done = t_new
                         step += 1
                         with x.localForm() as loc:
@@ -265,7 +273,7 @@ class QuasiStaticCrackStepper:
                         control.accepted()
                         continue
                     problem.reset_trial()
-                    committed.copy(x)
+                    _copy_with_ghosts(committed, x)
                     self.total_cuts += 1
                     if not control.cut():
                         raise StepFailure(
