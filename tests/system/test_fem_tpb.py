@@ -93,6 +93,14 @@ def test_parallel_run_matches_serial(fem_parallel_matches_serial):
     fem_parallel_matches_serial(create_scene("tpb", COARSE))
 
 
+@pytest.mark.mpi
+def test_cdbbm_parallel_run_matches_serial(cdbbm_parallel_matches_serial):
+    """The CDBBM on the same mesh lines on 2 ranks (measured: loads 1.9e-9 of the peak)."""
+    scene = create_scene("tpb", {k: v for k, v in COARSE.items() if k.startswith("mesh.")})
+    _, serial = cdbbm_parallel_matches_serial(scene)
+    assert serial[-1]["failed_springs"] > 0
+
+
 def _cdbbm_peak(overrides):
     from cdbbm_fx.model import CDBBMModel
 
