@@ -62,6 +62,17 @@ the sub-interval's start. :math:`D_{II}` grows by :math:`\beta` times each incre
 through every sub-interval by forward-mode differentiation (:class:`_Dual`, the implicit
 :math:`\Delta D` by the implicit-function theorem): the step's exact algorithmic tangent.
 
+**Cost.** An evaluation holds few springs to integrate (2–4 on the quick MMB-BK, whose
+other springs are intact or failed) in up to 32 sequential sub-intervals, each with a
+Newton solve for :math:`\Delta D`. Vectorised over so few springs, every NumPy call is
+pure overhead, so only what does not depend on the history is vectorised (the path's
+points and midpoints, :func:`_path`, all at once); the sub-intervals then run per spring
+on Python floats (:func:`_advance`), and the :math:`\Delta D` Newton on all springs in
+lockstep (:func:`_remaining_dissipation`: one iteration count for all, as the vectorised
+loop had). The arithmetic is that of the NumPy form it replaced, operation by operation
+(:func:`_power` mirrors NumPy's ``array ** scalar``), so the results are the same to the
+bit.
+
 **State.** :attr:`CohesiveState.damage` is :math:`d`, :attr:`CohesiveState.dissipated`
 :math:`D`; :math:`D_{II}` of an intact spring is kept in
 :attr:`CohesiveState.failure_energy` (unused until failure, where it becomes :math:`D` as
@@ -70,7 +81,8 @@ for the traction rule), so checkpoints, the FE's failure latch and MPI carry it 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -83,121 +95,178 @@ _NEWTON_ITERATIONS = 60
 
 
 class _Dual:
-    """Values ``val`` (n,) with their gradients ``der`` (2, n) w.r.t. the new openings.
+    """A value ``v`` with its derivatives ``dn`` = ∂/∂δ_n, ``ds`` = ∂/∂δ_s [per mm].
 
-    Forward-mode differentiation for :func:`integrate_energy_mix`: the two directions are
-    ∂/∂δ_n and ∂/∂δ_s of the end of the step's opening path [per mm].
+    Forward-mode differentiation for :func:`integrate_energy_mix`, with respect to the end
+    of the step's opening path (the new openings). The parts are floats in the
+    sub-interval loop (one spring) or arrays of one shape in :func:`_path` (all springs and
+    path points at once); the arithmetic is the same elementwise.
     """
 
-    __slots__ = ("der", "val")
+    __slots__ = ("dn", "ds", "v")
 
-    def __init__(self, val: FloatArray, der: FloatArray | None = None) -> None:
-        self.val = np.asarray(val, dtype=np.float64)
-        self.der = np.zeros((2, *self.val.shape)) if der is None else der
+    def __init__(self, v: Any, dn: Any = 0.0, ds: Any = 0.0) -> None:
+        self.v, self.dn, self.ds = v, dn, ds
 
-    def __add__(self, other: _Dual | float | FloatArray) -> _Dual:
+    def __add__(self, other: _Dual | float) -> _Dual:
         if isinstance(other, _Dual):
-            return _Dual(self.val + other.val, self.der + other.der)
-        return _Dual(self.val + other, self.der)
+            return _Dual(self.v + other.v, self.dn + other.dn, self.ds + other.ds)
+        return _Dual(self.v + other, self.dn, self.ds)
 
     __radd__ = __add__
 
     def __neg__(self) -> _Dual:
-        return _Dual(-self.val, -self.der)
+        return _Dual(-self.v, -self.dn, -self.ds)
 
-    def __sub__(self, other: _Dual | float | FloatArray) -> _Dual:
-        return self + (-other)
-
-    def __rsub__(self, other: float | FloatArray) -> _Dual:
-        return (-self) + other
-
-    def __mul__(self, other: _Dual | float | FloatArray) -> _Dual:
+    def __sub__(self, other: _Dual | float) -> _Dual:
         if isinstance(other, _Dual):
-            return _Dual(self.val * other.val, self.der * other.val + other.der * self.val)
-        return _Dual(self.val * other, self.der * other)
+            return _Dual(self.v - other.v, self.dn - other.dn, self.ds - other.ds)
+        return _Dual(self.v - other, self.dn, self.ds)
+
+    def __rsub__(self, other: float) -> _Dual:
+        return _Dual(other - self.v, -self.dn, -self.ds)
+
+    def __mul__(self, other: _Dual | float) -> _Dual:
+        if isinstance(other, _Dual):
+            v, w = self.v, other.v
+            return _Dual(v * w, self.dn * w + other.dn * v, self.ds * w + other.ds * v)
+        return _Dual(self.v * other, self.dn * other, self.ds * other)
 
     __rmul__ = __mul__
 
-    def __truediv__(self, other: _Dual | float | FloatArray) -> _Dual:
+    def __truediv__(self, other: _Dual | float) -> _Dual:
         if isinstance(other, _Dual):
-            val = self.val / other.val
-            return _Dual(val, (self.der - other.der * val) / other.val)
-        return _Dual(self.val / other, self.der / other)
+            w = other.v
+            v = self.v / w
+            return _Dual(v, (self.dn - other.dn * v) / w, (self.ds - other.ds * v) / w)
+        return _Dual(self.v / other, self.dn / other, self.ds / other)
 
-    def __rtruediv__(self, other: float | FloatArray) -> _Dual:
-        val = other / self.val
-        return _Dual(val, -self.der * val / self.val)
+    def __rtruediv__(self, other: float) -> _Dual:
+        w = self.v
+        v = other / w
+        return _Dual(v, -self.dn * v / w, -self.ds * v / w)
 
     def sqrt(self) -> _Dual:
         """√x, derivative 0 where x = 0 (the guarded points of the callers)."""
-        val = np.sqrt(self.val)
-        return _Dual(val, self.der * np.where(val > 0.0, 0.5 / np.where(val > 0.0, val, 1.0),
-                                              0.0))
+        if isinstance(self.v, float):
+            v = math.sqrt(self.v)
+            k = 0.5 / v if v > 0.0 else 0.0
+        else:
+            v = np.sqrt(self.v)
+            k = np.where(v > 0.0, 0.5 / np.where(v > 0.0, v, 1.0), 0.0)
+        return _Dual(v, self.dn * k, self.ds * k)
 
 
-def _where(cond: BoolArray, a: _Dual, b: _Dual) -> _Dual:
-    """``np.where`` of values and gradients."""
-    return _Dual(np.where(cond, a.val, b.val), np.where(cond, a.der, b.der))
+_ZERO, _ONE = _Dual(0.0), _Dual(1.0)
 
 
 def _lower(a: _Dual, b: _Dual) -> _Dual:
-    return _where(a.val <= b.val, a, b)
+    return a if a.v <= b.v else b
 
 
 def _upper(a: _Dual, b: _Dual) -> _Dual:
-    return _where(a.val >= b.val, a, b)
+    return a if a.v >= b.v else b
 
 
-def _toughness_slope(law: MixedModeLaw, b: FloatArray) -> FloatArray:
-    """``G_c'(B) = (G_IIc − G_Ic) η B^(η−1)`` [N/mm]; 0 at B = 0 (singular for η < 1)."""
-    gic, giic, eta = law.normal.fracture_energy, law.shear.fracture_energy, law.bk_eta
-    pos = b > 0.0
-    return np.where(pos, (giic - gic) * eta * np.where(pos, b, 1.0) ** (eta - 1.0), 0.0)
+def _power(b: float, e: float) -> float:
+    """``b ** e`` as NumPy's ``array ** scalar`` computes it (exact square, √, reciprocal).
+
+    NumPy evaluates e = 2, 0.5, −1 as ``b*b``, ``sqrt(b)``, ``1/b``, which may differ from
+    C's ``pow`` in the last bit; the law's BK toughness (:meth:`MixedModeLaw.bk_toughness`)
+    is NumPy's, so the loop here takes the same operations.
+    """
+    if e == 2.0:
+        return b * b
+    if e == 0.5:
+        return math.sqrt(b)
+    if e == -1.0:
+        return 1.0 / b
+    return b**e
 
 
-def _remaining_dissipation(law: MixedModeLaw, d_tot: _Dual, d_two: _Dual, beta: _Dual,
-                           guess: FloatArray | None = None) -> _Dual:
-    r"""ΔD ≥ 0 [N/mm] with :math:`D + ΔD = G_c((D_{II} + βΔD)/(D + ΔD))` (module docstring).
+class _Constants:
+    """The law's numbers the integration uses, as floats (N/mm, mm)."""
 
-    Newton's method on :math:`f(x) = D + x - G_c(B(x))`, kept in its bracket
-    :math:`[0, \max(G_{Ic}, G_{IIc}) - D]` by bisection; :math:`f` grows with x where the
-    mixity turns towards the weaker mode (:math:`f' = 1 - G_c'(B)(β - B)/(D + x)`), as on the
-    MMB; from ``guess`` [N/mm] (else the proportional path's :math:`G_c(β) - D`). ΔD = 0
-    where the criterion is already met (:math:`f(0) \ge 0`). The gradient by the
+    __slots__ = ("dg", "eta", "g0n", "g0s", "gic", "gmax", "on0", "os0", "slope", "tol")
+
+    def __init__(self, law: MixedModeLaw) -> None:
+        lan, las = law.normal, law.shear
+        self.on0, self.os0 = float(lan.onset_opening), float(las.onset_opening)
+        self.g0n = 0.5 * float(lan.strength) * self.on0  # G_I0, G_II0 (coupled module)
+        self.g0s = 0.5 * float(las.strength) * self.os0
+        self.gic, giic = float(lan.fracture_energy), float(las.fracture_energy)
+        self.eta = float(law.bk_eta)
+        self.dg = giic - self.gic
+        self.slope = self.dg * self.eta  # G_c'(B) = slope · B^(η−1)
+        self.gmax = max(self.gic, giic)
+        self.tol = 1e-13 * self.gmax  # |f| of the ΔD Newton [N/mm]
+
+    def toughness(self, b: float) -> float:
+        """BK ``G_c(B) = G_Ic + (G_IIc − G_Ic) B^η`` [N/mm]."""
+        return self.gic + self.dg * _power(b, self.eta)
+
+
+def _criterion(c: _Constants, dv: float, d2: float, bv: float,
+               x: float) -> tuple[float, float, float, float]:
+    r"""``(f, f', B, G_c'(B))`` at ΔD = x of :math:`f(x) = D + x - G_c(B(x))`.
+
+    :math:`B(x) = (D_{II} + βx)/(D + x)` (β where D + x = 0),
+    :math:`f' = 1 - G_c'(B)(β - B)/(D + x)`; ``G_c'`` is 0 at B = 0 (singular for η < 1).
+    """
+    w = dv + x
+    ws = w if w > 0.0 else 1.0
+    b = (d2 + bv * x) / ws if w > 0.0 else bv
+    gs = c.slope * _power(b, c.eta - 1.0) if b > 0.0 else 0.0
+    return w - c.toughness(b), 1.0 - gs * (bv - b) / ws, b, gs
+
+
+def _remaining_dissipation(c: _Constants, d_tot: list[_Dual], d_two: list[_Dual],
+                           beta: list[_Dual], guess: list[float] | None) -> list[_Dual]:
+    r"""ΔD ≥ 0 [N/mm] with :math:`D + ΔD = G_c((D_{II} + βΔD)/(D + ΔD))` per spring.
+
+    Newton's method on :math:`f(x) = D + x - G_c(B(x))` (:func:`_criterion`), kept in its
+    bracket :math:`[0, \max(G_{Ic}, G_{IIc}) - D]` by bisection; :math:`f` grows with x
+    where the mixity turns towards the weaker mode, as on the MMB; from ``guess`` [N/mm]
+    (else the proportional path's :math:`G_c(β) - D`). ΔD = 0 where the criterion is
+    already met (:math:`f(0) \ge 0`). All springs iterate together until every one has
+    :math:`|f| \le 10^{-13} G_{max}` (the count of the vectorised form). The gradient by the
     implicit-function theorem: :math:`∂f/∂D = 1 + G_c' B/W`, :math:`∂f/∂D_{II} = -G_c'/W`,
     :math:`∂f/∂β = -G_c' x/W`, :math:`W = D + x`.
     """
-    dv, d2, bv = d_tot.val, d_two.val, beta.val
-    gmax = max(law.normal.fracture_energy, law.shear.fracture_energy)
-
-    def f_and_slope(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        w = dv + x
-        ok = w > 0.0
-        b = np.where(ok, (d2 + bv * x) / np.where(ok, w, 1.0), bv)
-        gs = _toughness_slope(law, b)
-        return (w - law.bk_toughness(b), 1.0 - gs * (bv - b) / np.where(ok, w, 1.0), b, gs)
-
-    lo = np.zeros_like(dv)
-    hi = np.maximum(gmax - dv, 0.0)
-    f0 = f_and_slope(lo)[0]
-    met = (dv > 0.0) & (f0 >= 0.0)
-    x = np.clip(law.bk_toughness(bv) - dv if guess is None else guess, lo, hi)
-    tol = 1e-13 * gmax
+    n = len(d_tot)
+    dv, d2, bv = [a.v for a in d_tot], [a.v for a in d_two], [a.v for a in beta]
+    met = [dv[i] > 0.0 and _criterion(c, dv[i], d2[i], bv[i], 0.0)[0] >= 0.0
+           for i in range(n)]
+    lo = [0.0] * n
+    hi = [c.gmax - v if c.gmax - v > 0.0 else 0.0 for v in dv]
+    x = [c.toughness(bv[i]) - dv[i] for i in range(n)] if guess is None else list(guess)
+    x = [min(max(x[i], lo[i]), hi[i]) for i in range(n)]
+    todo = [i for i in range(n) if not met[i]]  # a met spring's iterates are dropped
+    at_x: dict[int, tuple[float, float, float, float]] = {}
     for _ in range(_NEWTON_ITERATIONS):
-        f, slope, _, _ = f_and_slope(x)
-        if np.all((np.abs(f) <= tol) | met):
+        at_x = {i: _criterion(c, dv[i], d2[i], bv[i], x[i]) for i in todo}
+        if all(abs(at_x[i][0]) <= c.tol for i in todo):
             break
-        lo = np.where(f < 0.0, x, lo)
-        hi = np.where(f > 0.0, x, hi)
-        newton = x - f / np.where(slope > 0.0, slope, 1.0)
-        inside = (slope > 0.0) & (newton > lo) & (newton < hi)
-        x = np.where(inside, newton, 0.5 * (lo + hi))
-    x = np.where(met, 0.0, x)
-    _, fx, b, gs = f_and_slope(x)
-    w = np.where(dv + x > 0.0, dv + x, 1.0)
-    df = (d_tot.der * (1.0 + gs * b / w) - d_two.der * (gs / w) - beta.der * (gs * x / w))
-    der = np.where(met, 0.0, -df / np.where(fx != 0.0, fx, 1.0))
-    return _Dual(x, der)
+        for i in todo:
+            f, slope = at_x[i][:2]
+            if f < 0.0:
+                lo[i] = x[i]
+            if f > 0.0:
+                hi[i] = x[i]
+            newton = x[i] - f / (slope if slope > 0.0 else 1.0)
+            inside = slope > 0.0 and lo[i] < newton < hi[i]
+            x[i] = newton if inside else 0.5 * (lo[i] + hi[i])
+        at_x = {}  # x moved
+    rest = [_ZERO] * n
+    for i in todo:
+        _, fx, b, gs = at_x[i] if i in at_x else _criterion(c, dv[i], d2[i], bv[i], x[i])
+        w = dv[i] + x[i] if dv[i] + x[i] > 0.0 else 1.0
+        k_tot, k_two, k_beta = 1.0 + gs * b / w, gs / w, gs * x[i] / w
+        fs = fx if fx != 0.0 else 1.0
+        df_n = d_tot[i].dn * k_tot - d_two[i].dn * k_two - beta[i].dn * k_beta
+        df_s = d_tot[i].ds * k_tot - d_two[i].ds * k_two - beta[i].ds * k_beta
+        rest[i] = _Dual(x[i], -df_n / fs, -df_s / fs)
+    return rest
 
 
 def _triangle(q: _Dual, d: _Dual) -> tuple[_Dual, _Dual, _Dual]:
@@ -222,45 +291,72 @@ class EnergyStep:
 
     __slots__ = ("damage", "dd_dn", "dd_ds", "dissipated", "dissipated_shear", "failed")
 
-    def __init__(self, d: _Dual, dis: _Dual, dis2: _Dual, failed: BoolArray) -> None:
-        self.damage = np.where(failed, 1.0, d.val)
-        self.dissipated, self.dissipated_shear, self.failed = dis.val, dis2.val, failed
-        self.dd_dn = np.where(failed, 0.0, d.der[0])
-        self.dd_ds = np.where(failed, 0.0, d.der[1])
+    def __init__(self, springs: list[_Spring]) -> None:
+        self.failed = np.array([h.failed for h in springs], dtype=np.bool_)
+        self.damage = np.array([1.0 if h.failed else h.d.v for h in springs], dtype=np.float64)
+        self.dissipated = np.array([h.dis.v for h in springs], dtype=np.float64)
+        self.dissipated_shear = np.array([h.dis2.v for h in springs], dtype=np.float64)
+        self.dd_dn = np.array([0.0 if h.failed else h.d.dn for h in springs], dtype=np.float64)
+        self.dd_ds = np.array([0.0 if h.failed else h.d.ds for h in springs], dtype=np.float64)
 
 
 class _Path:
-    """The straight opening path of a step, normalised (x_n², x_s², r) at fractions s."""
+    """A step's straight opening path per spring: r at its points, (g, β) at midpoints.
 
-    def __init__(self, law: MixedModeLaw, state: CohesiveState, dn: FloatArray,
-                 ds: FloatArray, rows: BoolArray) -> None:
+    For ``intervals`` sub-intervals: ``r[i][k]`` at path fraction k/intervals (k = 0 …
+    intervals), ``g[i][k]`` [N/mm] (the energy at onset of the mixity,
+    :math:`g = (x_n^2 G_{I0} + x_s^2 G_{II0})/r^2`) and ``beta[i][k]`` (the mode-II share
+    :math:`x_s^2 G_{II0}/(r^2 g)`) at fraction (k + ½)/intervals, of spring i (a
+    :class:`_Dual` each; the end point moves with the new openings). Evaluated for every
+    spring and point at once: they do not depend on the history.
+    """
+
+    def __init__(self, c: _Constants, state: CohesiveState, dn: FloatArray, ds: FloatArray,
+                 rows: BoolArray, intervals: int) -> None:
         assert state.normal_opening is not None and state.shear_opening is not None
-        self.on0, self.os0 = law.normal.onset_opening, law.shear.onset_opening
-        self.n0, self.s0 = state.normal_opening[rows], state.shear_opening[rows]
-        self.step_n, self.step_s = dn[rows] - self.n0, ds[rows] - self.s0
-        self.zero = np.zeros(self.n0.size)
+        self._n0, self._s0 = state.normal_opening[rows], state.shear_opening[rows]
+        self._step_n, self._step_s = dn[rows] - self._n0, ds[rows] - self._s0
+        self._c = c
+        k = np.arange(intervals + 1)
+        _, _, r = self._normalised(k / intervals)
+        xn2, xs2, _ = self._normalised((k[:-1] + 0.5) / intervals)
+        closed = (xn2.v + xs2.v) <= 0.0  # at the origin: mode I (coupled._equivalent_opening)
+        y_n = _select(closed, _Dual(c.g0n), xn2 * c.g0n)
+        y_s = _select(closed, _ZERO, xs2 * c.g0s)
+        r2 = _select(closed, _ONE, xn2 + xs2)
+        self.r, self.g = _per_spring(r), _per_spring((y_n + y_s) / r2)
+        self.beta = _per_spring(y_s / (y_n + y_s))
 
-    def at(self, s: float) -> tuple[_Dual, _Dual, _Dual]:
-        """(x_n², x_s², r) at path fraction s; the end point moves with the new openings."""
-        on, os_ = self.n0 + s * self.step_n, self.s0 + s * self.step_s
-        xn = _Dual(np.maximum(on, 0.0) / self.on0,
-                   np.stack([np.where(on > 0.0, s / self.on0, 0.0), self.zero]))
-        xs = _Dual(np.abs(os_) / self.os0, np.stack([self.zero, np.sign(os_) * s / self.os0]))
+    def _normalised(self, s: FloatArray) -> tuple[_Dual, _Dual, _Dual]:
+        """(x_n², x_s², r) at path fractions ``s`` (points, springs)."""
+        c, s = self._c, s[:, None]
+        on, os_ = self._n0 + s * self._step_n, self._s0 + s * self._step_s
+        zero = np.zeros(on.shape)
+        xn = _Dual(np.maximum(on, 0.0) / c.on0, np.where(on > 0.0, s / c.on0, 0.0), zero)
+        xs = _Dual(np.abs(os_) / c.os0, zero, np.sign(os_) * s / c.os0)
         xn2, xs2 = xn * xn, xs * xs
         return xn2, xs2, (xn2 + xs2).sqrt()
 
 
-class _History:
-    """d, D, D_II (:class:`_Dual`) and the failed flags of the rows along the path."""
+def _select(cond: BoolArray, a: _Dual, b: _Dual) -> _Dual:
+    """``np.where`` of array duals' values and derivatives."""
+    return _Dual(*(np.where(cond, p, q) for p, q in ((a.v, b.v), (a.dn, b.dn), (a.ds, b.ds))))
 
-    def __init__(self, state: CohesiveState, rows: BoolArray) -> None:
-        assert state.damage is not None and state.dissipated is not None
-        assert state.failure_energy is not None
-        self.d = _Dual(state.damage[rows].copy())
-        self.dis = _Dual(state.dissipated[rows].copy())
-        self.dis2 = _Dual(state.failure_energy[rows].copy())
-        self.failed = np.zeros(self.d.val.shape, dtype=np.bool_)
-        self.guess: FloatArray | None = None  # ΔD left by the last sub-interval [N/mm]
+
+def _per_spring(a: _Dual) -> list[list[_Dual]]:
+    """Array dual of shape (points, springs) → per spring, a list of float duals."""
+    v, dn, ds = (np.broadcast_to(p, a.v.shape).T.tolist() for p in (a.v, a.dn, a.ds))
+    return [[_Dual(*p) for p in zip(*q, strict=True)] for q in zip(v, dn, ds, strict=True)]
+
+
+class _Spring:
+    """d, D, D_II (:class:`_Dual`) of one spring along the path, and its failed flag."""
+
+    __slots__ = ("d", "dis", "dis2", "failed")
+
+    def __init__(self, d: float, dis: float, dis2: float) -> None:
+        self.d, self.dis, self.dis2 = _Dual(d), _Dual(dis), _Dual(dis2)
+        self.failed = False
 
 
 def integrate_energy_mix(
@@ -271,52 +367,56 @@ def integrate_energy_mix(
 
     ``rows`` are intact springs; see the module docstring. ``intervals`` sub-intervals.
     """
-    path, hist = _Path(law, state, dn, ds, rows), _History(state, rows)
-    r_b = path.at(0.0)[2]
-    with np.errstate(divide="ignore", invalid="ignore"):  # in rows the `where`s drop
-        for k in range(intervals):
-            r_a, r_b = r_b, path.at((k + 1) / intervals)[2]
-            _advance(law, hist, r_a, r_b, path.at((k + 0.5) / intervals))
-    return EnergyStep(hist.d, hist.dis, hist.dis2, hist.failed)
+    assert state.damage is not None and state.dissipated is not None
+    assert state.failure_energy is not None
+    c = _Constants(law)
+    path = _Path(c, state, dn, ds, rows, intervals)
+    springs = [_Spring(*h) for h in zip(state.damage[rows].tolist(),
+                                        state.dissipated[rows].tolist(),
+                                        state.failure_energy[rows].tolist(), strict=True)]
+    guess: list[float] | None = None  # ΔD left by the last sub-interval [N/mm]
+    for k in range(intervals):
+        beta = [b[k] for b in path.beta]
+        rest = _remaining_dissipation(c, [h.dis for h in springs], [h.dis2 for h in springs],
+                                      beta, guess)
+        guess = [_advance(h, r[k], r[k + 1], g[k], b, x)
+                 for h, r, g, b, x in zip(springs, path.r, path.g, beta, rest, strict=True)]
+    return EnergyStep(springs)
 
 
-def _advance(law: MixedModeLaw, hist: _History, r_a: _Dual, r_b: _Dual,
-             mid: tuple[_Dual, _Dual, _Dual]) -> None:
-    """One sub-interval from r_a to r_b at the mixity of its midpoint (module docstring)."""
-    g0n = 0.5 * law.normal.strength * law.normal.onset_opening
-    g0s = 0.5 * law.shear.strength * law.shear.onset_opening
-    d, m = hist.d, r_a.val.size
-    zero, one = _Dual(np.zeros(m)), _Dual(np.ones(m))
-    xn2, xs2, _ = mid
-    closed = (xn2.val + xs2.val) <= 0.0  # at the origin: mode I (coupled._equivalent_opening)
-    y_n = _where(closed, _Dual(np.full(m, g0n)), xn2 * g0n)
-    y_s = _where(closed, zero, xs2 * g0s)
-    r2 = _where(closed, one, xn2 + xs2)
-    g, beta = (y_n + y_s) / r2, y_s / (y_n + y_s)
-    rest = _remaining_dissipation(law, hist.dis, hist.dis2, beta, hist.guess)
+def _advance(h: _Spring, r_a: _Dual, r_b: _Dual, g: _Dual, beta: _Dual, rest: _Dual) -> float:
+    """One sub-interval of spring ``h`` from r_a to r_b at the mixity of its midpoint.
+
+    ``g`` [N/mm], ``beta`` of the midpoint, ``rest`` = ΔD [N/mm] (module docstring).
+    Updates ``h``; returns the ΔD left for the next sub-interval's guess [N/mm].
+    """
+    if h.failed:
+        return rest.v
+    d = h.d
     q = rest / g
-    active = ~hist.failed
-    soft = q.val > (1.0 - d.val)  # a softening triangle exists (else: snap)
-    rf, kappa, c = _triangle(_where(soft, q, 2.0 * one), _where(active, d, zero))
     r_top = _upper(r_a, r_b)
-    # softening: a jump where κ fell below r_a (the mixity moved), then the ramp along r
-    grows = active & soft & (r_top.val > kappa.val)
-    breaks = grows & (r_top.val >= rf.val)
-    r_lo = _upper(r_a, kappa)
-    d_new = c * (1.0 - 1.0 / _lower(r_top, rf))
-    jump = _upper(_where(r_a.val > kappa.val, c * (1.0 - 1.0 / _lower(r_a, rf)) - d, zero),
-                  zero)
-    r_end = _lower(r_b, rf)
-    ramp = _where(r_end.val > r_lo.val, g * c * (r_end - r_lo), zero)
-    booked = r_a * r_a * g * jump + ramp
-    # snap: fails once it stores ΔD, booking what it stores
-    stored = r_top * r_top * g * (1.0 - d)
-    snaps = active & ~soft & (stored.val >= rest.val)
-    booked = _where(snaps, stored, booked)
-    moved = grows | snaps
-    # irreversible (also against round-off: κ is recomputed from d)
-    hist.d = _where(moved, _where(snaps | breaks, one, _upper(d_new, d)), d)
-    hist.dis = _where(moved, hist.dis + booked, hist.dis)
-    hist.dis2 = _where(moved, hist.dis2 + beta * booked, hist.dis2)
-    hist.failed = hist.failed | breaks | snaps
-    hist.guess = np.where(moved, rest.val - booked.val, rest.val)
+    if q.v > 1.0 - d.v:  # a softening triangle exists
+        rf, kappa, c = _triangle(q, d)
+        if not r_top.v > kappa.v:
+            return rest.v  # below the threshold: elastic
+        # a jump where κ fell below r_a (the mixity moved), then the ramp along r
+        breaks = r_top.v >= rf.v
+        r_lo = _upper(r_a, kappa)
+        d_new = c * (1.0 - 1.0 / _lower(r_top, rf))
+        jump = _ZERO
+        if r_a.v > kappa.v:
+            jump = _upper(c * (1.0 - 1.0 / _lower(r_a, rf)) - d, _ZERO)
+        r_end = _lower(r_b, rf)
+        ramp = g * c * (r_end - r_lo) if r_end.v > r_lo.v else _ZERO
+        booked = r_a * r_a * g * jump + ramp
+        # irreversible (also against round-off: κ is recomputed from d)
+        h.d = _ONE if breaks else _upper(d_new, d)
+        h.failed = breaks
+    else:  # snap: fails once it stores ΔD, booking what it stores
+        booked = r_top * r_top * g * (1.0 - d)
+        if not booked.v >= rest.v:
+            return rest.v
+        h.d, h.failed = _ONE, True
+    h.dis = h.dis + booked
+    h.dis2 = h.dis2 + beta * booked
+    return rest.v - booked.v
