@@ -160,6 +160,16 @@ class _Dual:
 _ZERO, _ONE = _Dual(0.0), _Dual(1.0)
 
 
+def _sqrt(x: Any) -> Any:
+    """√ of a float or a :class:`_Dual`."""
+    return math.sqrt(x) if isinstance(x, float) else x.sqrt()
+
+
+def _stored(r: Any, g: Any, d: Any) -> Any:
+    """Energy the damaged spring stores at r, :math:`r^2 g (1 - d)` [N/mm] (floats or duals)."""
+    return r * r * g * (1.0 - d)
+
+
 def _lower(a: _Dual, b: _Dual) -> _Dual:
     return a if a.v <= b.v else b
 
@@ -221,7 +231,7 @@ def _criterion(c: _Constants, dv: float, d2: float, bv: float,
 
 
 def _remaining_dissipation(c: _Constants, d_tot: list[_Dual], d_two: list[_Dual],
-                           beta: list[_Dual], guess: list[float] | None) -> list[_Dual]:
+                           beta: list[_Dual], guess: list[float] | None) -> list[_Remaining]:
     r"""ΔD ≥ 0 [N/mm] with :math:`D + ΔD = G_c((D_{II} + βΔD)/(D + ΔD))` per spring.
 
     Newton's method on :math:`f(x) = D + x - G_c(B(x))` (:func:`_criterion`), kept in its
@@ -257,24 +267,46 @@ def _remaining_dissipation(c: _Constants, d_tot: list[_Dual], d_two: list[_Dual]
             inside = slope > 0.0 and lo[i] < newton < hi[i]
             x[i] = newton if inside else 0.5 * (lo[i] + hi[i])
         at_x = {}  # x moved
-    rest = [_ZERO] * n
+    rest = [_Remaining(0.0) for _ in range(n)]  # met: ΔD = 0, derivative 0
     for i in todo:
         _, fx, b, gs = at_x[i] if i in at_x else _criterion(c, dv[i], d2[i], bv[i], x[i])
-        w = dv[i] + x[i] if dv[i] + x[i] > 0.0 else 1.0
-        k_tot, k_two, k_beta = 1.0 + gs * b / w, gs / w, gs * x[i] / w
-        fs = fx if fx != 0.0 else 1.0
-        df_n = d_tot[i].dn * k_tot - d_two[i].dn * k_two - beta[i].dn * k_beta
-        df_s = d_tot[i].ds * k_tot - d_two[i].ds * k_two - beta[i].ds * k_beta
-        rest[i] = _Dual(x[i], -df_n / fs, -df_s / fs)
+        rest[i] = _Remaining(x[i], (d_tot[i], d_two[i], beta[i], fx, b, gs, dv[i] + x[i]))
     return rest
 
 
-def _triangle(q: _Dual, d: _Dual) -> tuple[_Dual, _Dual, _Dual]:
+class _Remaining:
+    """ΔD [N/mm] of one spring (``v``) and, on demand, its derivative (:meth:`dual`).
+
+    The derivative is only needed where the damage grows, so it is evaluated there.
+    """
+
+    __slots__ = ("_at", "v")
+
+    def __init__(self, v: float, at: tuple[Any, ...] | None = None) -> None:
+        self.v, self._at = v, at
+
+    def dual(self) -> _Dual:
+        """ΔD with its derivative by the implicit-function theorem (see
+        :func:`_remaining_dissipation`): :math:`∂ΔD = -(f_D ∂D + f_{D_{II}} ∂D_{II} +
+        f_β ∂β)/f'` at the solution."""
+        if self._at is None:
+            return _ZERO
+        d_tot, d_two, beta, fx, b, gs, w = self._at
+        x = self.v
+        w = w if w > 0.0 else 1.0
+        k_tot, k_two, k_beta = 1.0 + gs * b / w, gs / w, gs * x / w
+        fs = fx if fx != 0.0 else 1.0
+        df_n = d_tot.dn * k_tot - d_two.dn * k_two - beta.dn * k_beta
+        df_s = d_tot.ds * k_tot - d_two.ds * k_two - beta.ds * k_beta
+        return _Dual(x, -df_n / fs, -df_s / fs)
+
+
+def _triangle(q: Any, d: Any) -> tuple[Any, Any, Any]:
     r"""``(r_f*, κ, c*)`` of the triangle through damage ``d`` leaving ``q = ΔD/g`` (docstring).
 
-    Needs :math:`q > 1 - d` (then :math:`r_f^* > 1`, :math:`r_f^* > \kappa`).
+    Of floats, or of :class:`_Dual` (the same values with their derivatives). Needs :math:`q > 1 - d` (then :math:`r_f^* > 1`, :math:`r_f^* > \kappa`).
     """
-    rf = 0.5 * (q + (q * q + 4.0 * q * d / (1.0 - d)).sqrt())
+    rf = 0.5 * (q + _sqrt(q * q + 4.0 * q * d / (1.0 - d)))
     return rf, q / ((1.0 - d) * rf), rf / (rf - 1.0)
 
 
@@ -384,21 +416,22 @@ def integrate_energy_mix(
     return EnergyStep(springs)
 
 
-def _advance(h: _Spring, r_a: _Dual, r_b: _Dual, g: _Dual, beta: _Dual, rest: _Dual) -> float:
+def _advance(h: _Spring, r_a: _Dual, r_b: _Dual, g: _Dual, beta: _Dual,
+             rest: _Remaining) -> float:
     """One sub-interval of spring ``h`` from r_a to r_b at the mixity of its midpoint.
 
-    ``g`` [N/mm], ``beta`` of the midpoint, ``rest`` = ΔD [N/mm] (module docstring).
+    ``g`` [N/mm], ``beta`` of the midpoint, ``rest`` = ΔD [N/mm] (module docstring); the
+    threshold is first checked on values, the derivatives follow where the spring moves.
     Updates ``h``; returns the ΔD left for the next sub-interval's guess [N/mm].
     """
     if h.failed:
         return rest.v
     d = h.d
-    q = rest / g
     r_top = _upper(r_a, r_b)
-    if q.v > 1.0 - d.v:  # a softening triangle exists
-        rf, kappa, c = _triangle(q, d)
-        if not r_top.v > kappa.v:
-            return rest.v  # below the threshold: elastic
+    if rest.v / g.v > 1.0 - d.v:  # a softening triangle exists (q = ΔD/g > 1 − d)
+        if not r_top.v > _triangle(rest.v / g.v, d.v)[1]:
+            return rest.v  # below the threshold κ: elastic
+        rf, kappa, c = _triangle(rest.dual() / g, d)
         # a jump where κ fell below r_a (the mixity moved), then the ramp along r
         breaks = r_top.v >= rf.v
         r_lo = _upper(r_a, kappa)
@@ -413,9 +446,9 @@ def _advance(h: _Spring, r_a: _Dual, r_b: _Dual, g: _Dual, beta: _Dual, rest: _D
         h.d = _ONE if breaks else _upper(d_new, d)
         h.failed = breaks
     else:  # snap: fails once it stores ΔD, booking what it stores
-        booked = r_top * r_top * g * (1.0 - d)
-        if not booked.v >= rest.v:
+        if not _stored(r_top.v, g.v, d.v) >= rest.v:
             return rest.v
+        booked = _stored(r_top, g, d)
         h.d, h.failed = _ONE, True
     h.dis = h.dis + booked
     h.dis2 = h.dis2 + beta * booked
