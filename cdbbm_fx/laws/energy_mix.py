@@ -98,14 +98,12 @@ class _Dual:
     """A value ``v`` with its derivatives ``dn`` = ∂/∂δ_n, ``ds`` = ∂/∂δ_s [per mm].
 
     Forward-mode differentiation for :func:`integrate_energy_mix`, with respect to the end
-    of the step's opening path (the new openings). The parts are floats in the
-    sub-interval loop (one spring) or arrays of one shape in :func:`_path` (all springs and
-    path points at once); the arithmetic is the same elementwise.
+    of the step's opening path (the new openings); floats, one spring.
     """
 
     __slots__ = ("dn", "ds", "v")
 
-    def __init__(self, v: Any, dn: Any = 0.0, ds: Any = 0.0) -> None:
+    def __init__(self, v: float, dn: float = 0.0, ds: float = 0.0) -> None:
         self.v, self.dn, self.ds = v, dn, ds
 
     def __add__(self, other: _Dual | float) -> _Dual:
@@ -148,12 +146,8 @@ class _Dual:
 
     def sqrt(self) -> _Dual:
         """√x, derivative 0 where x = 0 (the guarded points of the callers)."""
-        if isinstance(self.v, float):
-            v = math.sqrt(self.v)
-            k = 0.5 / v if v > 0.0 else 0.0
-        else:
-            v = np.sqrt(self.v)
-            k = np.where(v > 0.0, 0.5 / np.where(v > 0.0, v, 1.0), 0.0)
+        v = math.sqrt(self.v)
+        k = 0.5 / v if v > 0.0 else 0.0
         return _Dual(v, self.dn * k, self.ds * k)
 
 
@@ -332,53 +326,40 @@ class EnergyStep:
         self.dd_ds = np.array([0.0 if h.failed else h.d.ds for h in springs], dtype=np.float64)
 
 
-class _Path:
-    """A step's straight opening path per spring: r at its points, (g, β) at midpoints.
+def _path(c: _Constants, n0: float, s0: float, n1: float, s1: float,
+          intervals: int) -> tuple[list[_Dual], list[_Dual], list[_Dual]]:
+    r"""``(r, g, β)`` along the straight path of one spring from (n0, s0) to (n1, s1) [mm].
 
-    For ``intervals`` sub-intervals: ``r[i][k]`` at path fraction k/intervals (k = 0 …
-    intervals), ``g[i][k]`` [N/mm] (the energy at onset of the mixity,
-    :math:`g = (x_n^2 G_{I0} + x_s^2 G_{II0})/r^2`) and ``beta[i][k]`` (the mode-II share
-    :math:`x_s^2 G_{II0}/(r^2 g)`) at fraction (k + ½)/intervals, of spring i (a
-    :class:`_Dual` each; the end point moves with the new openings). Evaluated for every
-    spring and point at once: they do not depend on the history.
+    For ``intervals`` sub-intervals: ``r[k]`` at path fraction k/intervals (k = 0 …
+    intervals), ``g[k]`` [N/mm] (the energy at onset of the mixity,
+    :math:`g = (x_n^2 G_{I0} + x_s^2 G_{II0})/r^2`) and ``β[k]`` (the mode-II share
+    :math:`x_s^2 G_{II0}/(r^2 g)`) at (k + ½)/intervals; the end point moves with the new
+    openings. They do not depend on the history.
     """
+    step_n, step_s = n1 - n0, s1 - s0
 
-    def __init__(self, c: _Constants, state: CohesiveState, dn: FloatArray, ds: FloatArray,
-                 rows: BoolArray, intervals: int) -> None:
-        assert state.normal_opening is not None and state.shear_opening is not None
-        self._n0, self._s0 = state.normal_opening[rows], state.shear_opening[rows]
-        self._step_n, self._step_s = dn[rows] - self._n0, ds[rows] - self._s0
-        self._c = c
-        k = np.arange(intervals + 1)
-        _, _, r = self._normalised(k / intervals)
-        xn2, xs2, _ = self._normalised((k[:-1] + 0.5) / intervals)
-        closed = (xn2.v + xs2.v) <= 0.0  # at the origin: mode I (coupled._equivalent_opening)
-        y_n = _select(closed, _Dual(c.g0n), xn2 * c.g0n)
-        y_s = _select(closed, _ZERO, xs2 * c.g0s)
-        r2 = _select(closed, _ONE, xn2 + xs2)
-        self.r, self.g = _per_spring(r), _per_spring((y_n + y_s) / r2)
-        self.beta = _per_spring(y_s / (y_n + y_s))
+    def normalised(s: float) -> tuple[_Dual, _Dual]:
+        """(x_n², x_s²) at path fraction s."""
+        on, os_ = n0 + s * step_n, s0 + s * step_s
+        xn = _Dual((on if on > 0.0 else 0.0) / c.on0, s / c.on0 if on > 0.0 else 0.0)
+        sign = 1.0 if os_ > 0.0 else (-1.0 if os_ < 0.0 else 0.0)
+        xs = _Dual(abs(os_) / c.os0, 0.0, sign * s / c.os0)
+        return xn * xn, xs * xs
 
-    def _normalised(self, s: FloatArray) -> tuple[_Dual, _Dual, _Dual]:
-        """(x_n², x_s², r) at path fractions ``s`` (points, springs)."""
-        c, s = self._c, s[:, None]
-        on, os_ = self._n0 + s * self._step_n, self._s0 + s * self._step_s
-        zero = np.zeros(on.shape)
-        xn = _Dual(np.maximum(on, 0.0) / c.on0, np.where(on > 0.0, s / c.on0, 0.0), zero)
-        xs = _Dual(np.abs(os_) / c.os0, zero, np.sign(os_) * s / c.os0)
-        xn2, xs2 = xn * xn, xs * xs
-        return xn2, xs2, (xn2 + xs2).sqrt()
-
-
-def _select(cond: BoolArray, a: _Dual, b: _Dual) -> _Dual:
-    """``np.where`` of array duals' values and derivatives."""
-    return _Dual(*(np.where(cond, p, q) for p, q in ((a.v, b.v), (a.dn, b.dn), (a.ds, b.ds))))
-
-
-def _per_spring(a: _Dual) -> list[list[_Dual]]:
-    """Array dual of shape (points, springs) → per spring, a list of float duals."""
-    v, dn, ds = (np.broadcast_to(p, a.v.shape).T.tolist() for p in (a.v, a.dn, a.ds))
-    return [[_Dual(*p) for p in zip(*q, strict=True)] for q in zip(v, dn, ds, strict=True)]
+    r = []
+    for k in range(intervals + 1):
+        xn2, xs2 = normalised(k / intervals)
+        r.append((xn2 + xs2).sqrt())
+    g, beta = [], []
+    for k in range(intervals):
+        xn2, xs2 = normalised((k + 0.5) / intervals)
+        if xn2.v + xs2.v <= 0.0:  # at the origin: mode I (coupled._equivalent_opening)
+            y_n, y_s, r2 = _Dual(c.g0n), _ZERO, _ONE
+        else:
+            y_n, y_s, r2 = xn2 * c.g0n, xs2 * c.g0s, xn2 + xs2
+        g.append((y_n + y_s) / r2)
+        beta.append(y_s / (y_n + y_s))
+    return r, g, beta
 
 
 class _Spring:
@@ -401,18 +382,21 @@ def integrate_energy_mix(
     """
     assert state.damage is not None and state.dissipated is not None
     assert state.failure_energy is not None
+    assert state.normal_opening is not None and state.shear_opening is not None
     c = _Constants(law)
-    path = _Path(c, state, dn, ds, rows, intervals)
+    paths = [_path(c, *p, intervals) for p in zip(
+        state.normal_opening[rows].tolist(), state.shear_opening[rows].tolist(),
+        dn[rows].tolist(), ds[rows].tolist(), strict=True)]
     springs = [_Spring(*h) for h in zip(state.damage[rows].tolist(),
                                         state.dissipated[rows].tolist(),
                                         state.failure_energy[rows].tolist(), strict=True)]
     guess: list[float] | None = None  # ΔD left by the last sub-interval [N/mm]
     for k in range(intervals):
-        beta = [b[k] for b in path.beta]
+        beta = [b[k] for _, _, b in paths]
         rest = _remaining_dissipation(c, [h.dis for h in springs], [h.dis2 for h in springs],
                                       beta, guess)
-        guess = [_advance(h, r[k], r[k + 1], g[k], b, x)
-                 for h, r, g, b, x in zip(springs, path.r, path.g, beta, rest, strict=True)]
+        guess = [_advance(h, r[k], r[k + 1], g[k], b[k], x)
+                 for h, (r, g, b), x in zip(springs, paths, rest, strict=True)]
     return EnergyStep(springs)
 
 
