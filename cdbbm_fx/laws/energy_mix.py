@@ -154,6 +154,11 @@ class _Dual:
 _ZERO, _ONE = _Dual(0.0), _Dual(1.0)
 
 
+def _value(x: Any) -> float:
+    """The value of a float or a :class:`_Dual`."""
+    return x.v if isinstance(x, _Dual) else x
+
+
 def _sqrt(x: Any) -> Any:
     """√ of a float or a :class:`_Dual`."""
     return math.sqrt(x) if isinstance(x, float) else x.sqrt()
@@ -225,12 +230,13 @@ def _criterion(c: _Constants, dv: float, d2: float, bv: float,
 
 
 def _remaining_dissipation(c: _Constants, d_tot: list[_Dual], d_two: list[_Dual],
-                           beta: list[_Dual], guess: list[float] | None) -> list[_Remaining]:
+                           bv: list[float], guess: list[float] | None) -> list[_Remaining]:
     r"""ΔD ≥ 0 [N/mm] with :math:`D + ΔD = G_c((D_{II} + βΔD)/(D + ΔD))` per spring.
 
     Newton's method on :math:`f(x) = D + x - G_c(B(x))` (:func:`_criterion`), kept in its
     bracket :math:`[0, \max(G_{Ic}, G_{IIc}) - D]` by bisection; :math:`f` grows with x
-    where the mixity turns towards the weaker mode, as on the MMB; from ``guess`` [N/mm]
+    where the mixity turns towards the weaker mode, as on the MMB; β is ``bv``; from
+    ``guess`` [N/mm]
     (else the proportional path's :math:`G_c(β) - D`). ΔD = 0 where the criterion is
     already met (:math:`f(0) \ge 0`). All springs iterate together until every one has
     :math:`|f| \le 10^{-13} G_{max}` (the count of the vectorised form). The gradient by the
@@ -238,7 +244,7 @@ def _remaining_dissipation(c: _Constants, d_tot: list[_Dual], d_two: list[_Dual]
     :math:`∂f/∂β = -G_c' x/W`, :math:`W = D + x`.
     """
     n = len(d_tot)
-    dv, d2, bv = [a.v for a in d_tot], [a.v for a in d_two], [a.v for a in beta]
+    dv, d2 = [a.v for a in d_tot], [a.v for a in d_two]
     met = [dv[i] > 0.0 and _criterion(c, dv[i], d2[i], bv[i], 0.0)[0] >= 0.0
            for i in range(n)]
     lo = [0.0] * n
@@ -264,14 +270,15 @@ def _remaining_dissipation(c: _Constants, d_tot: list[_Dual], d_two: list[_Dual]
     rest = [_Remaining(0.0) for _ in range(n)]  # met: ΔD = 0, derivative 0
     for i in todo:
         _, fx, b, gs = at_x[i] if i in at_x else _criterion(c, dv[i], d2[i], bv[i], x[i])
-        rest[i] = _Remaining(x[i], (d_tot[i], d_two[i], beta[i], fx, b, gs, dv[i] + x[i]))
+        rest[i] = _Remaining(x[i], (d_tot[i], d_two[i], fx, b, gs, dv[i] + x[i]))
     return rest
 
 
 class _Remaining:
     """ΔD [N/mm] of one spring (``v``) and, on demand, its derivative (:meth:`dual`).
 
-    The derivative is only needed where the damage grows, so it is evaluated there.
+    The derivative is only needed where the damage grows, so it is evaluated there; ``at``
+    holds D, D_II (:class:`_Dual`) and f', B, G_c'(B), D + ΔD at the solution.
     """
 
     __slots__ = ("_at", "v")
@@ -279,13 +286,13 @@ class _Remaining:
     def __init__(self, v: float, at: tuple[Any, ...] | None = None) -> None:
         self.v, self._at = v, at
 
-    def dual(self) -> _Dual:
+    def dual(self, beta: _Dual) -> _Dual:
         """ΔD with its derivative by the implicit-function theorem (see
         :func:`_remaining_dissipation`): :math:`∂ΔD = -(f_D ∂D + f_{D_{II}} ∂D_{II} +
-        f_β ∂β)/f'` at the solution."""
+        f_β ∂β)/f'` at the solution, ``beta`` the mixity's β with its derivative."""
         if self._at is None:
             return _ZERO
-        d_tot, d_two, beta, fx, b, gs, w = self._at
+        d_tot, d_two, fx, b, gs, w = self._at
         x = self.v
         w = w if w > 0.0 else 1.0
         k_tot, k_two, k_beta = 1.0 + gs * b / w, gs / w, gs * x / w
@@ -298,7 +305,8 @@ class _Remaining:
 def _triangle(q: Any, d: Any) -> tuple[Any, Any, Any]:
     r"""``(r_f*, κ, c*)`` of the triangle through damage ``d`` leaving ``q = ΔD/g`` (docstring).
 
-    Of floats, or of :class:`_Dual` (the same values with their derivatives). Needs :math:`q > 1 - d` (then :math:`r_f^* > 1`, :math:`r_f^* > \kappa`).
+    Of floats, or of :class:`_Dual` (the same values with their derivatives). Needs
+    :math:`q > 1 - d` (then :math:`r_f^* > 1`, :math:`r_f^* > \kappa`).
     """
     rf = 0.5 * (q + _sqrt(q * q + 4.0 * q * d / (1.0 - d)))
     return rf, q / ((1.0 - d) * rf), rf / (rf - 1.0)
@@ -326,40 +334,57 @@ class EnergyStep:
         self.dd_ds = np.array([0.0 if h.failed else h.d.ds for h in springs], dtype=np.float64)
 
 
-def _path(c: _Constants, n0: float, s0: float, n1: float, s1: float,
-          intervals: int) -> tuple[list[_Dual], list[_Dual], list[_Dual]]:
-    r"""``(r, g, β)`` along the straight path of one spring from (n0, s0) to (n1, s1) [mm].
+class _Path:
+    r"""The straight opening path of one spring from (n0, s0) to (n1, s1) [mm].
 
     For ``intervals`` sub-intervals: ``r[k]`` at path fraction k/intervals (k = 0 …
     intervals), ``g[k]`` [N/mm] (the energy at onset of the mixity,
-    :math:`g = (x_n^2 G_{I0} + x_s^2 G_{II0})/r^2`) and ``β[k]`` (the mode-II share
-    :math:`x_s^2 G_{II0}/(r^2 g)`) at (k + ½)/intervals; the end point moves with the new
-    openings. They do not depend on the history.
+    :math:`g = (x_n^2 G_{I0} + x_s^2 G_{II0})/r^2`) and ``beta[k]`` (the mode-II share
+    :math:`β = x_s^2 G_{II0}/(r^2 g)`) at (k + ½)/intervals, as floats: they do not depend
+    on the history. :meth:`duals` gives them with their derivatives (the end point moves
+    with the new openings) where a sub-interval needs them.
     """
-    step_n, step_s = n1 - n0, s1 - s0
 
-    def normalised(s: float) -> tuple[_Dual, _Dual]:
-        """(x_n², x_s²) at path fraction s."""
-        on, os_ = n0 + s * step_n, s0 + s * step_s
-        xn = _Dual((on if on > 0.0 else 0.0) / c.on0, s / c.on0 if on > 0.0 else 0.0)
-        sign = 1.0 if os_ > 0.0 else (-1.0 if os_ < 0.0 else 0.0)
-        xs = _Dual(abs(os_) / c.os0, 0.0, sign * s / c.os0)
+    __slots__ = ("_c", "_intervals", "_n0", "_s0", "_step_n", "_step_s", "beta", "g", "r")
+
+    def __init__(self, c: _Constants, n0: float, s0: float, n1: float, s1: float,
+                 intervals: int) -> None:
+        self._c, self._intervals = c, intervals
+        self._n0, self._s0, self._step_n, self._step_s = n0, s0, n1 - n0, s1 - s0
+        self.r = [self._radius(k / intervals, False) for k in range(intervals + 1)]
+        mid = [self._mixity((k + 0.5) / intervals, False) for k in range(intervals)]
+        self.g, self.beta = [m[0] for m in mid], [m[1] for m in mid]
+
+    def duals(self, k: int) -> tuple[_Dual, _Dual, _Dual, _Dual]:
+        """``(r_a, r_b, g, β)`` of sub-interval k with their derivatives."""
+        n = self._intervals
+        return (self._radius(k / n, True), self._radius((k + 1) / n, True),
+                *self._mixity((k + 0.5) / n, True))
+
+    def _normalised(self, s: float, dual: bool) -> tuple[Any, Any]:
+        """``(x_n², x_s²)`` at path fraction s (floats, or :class:`_Dual` if ``dual``)."""
+        c = self._c
+        on, os_ = self._n0 + s * self._step_n, self._s0 + s * self._step_s
+        xn, xs = (on if on > 0.0 else 0.0) / c.on0, abs(os_) / c.os0
+        if dual:
+            sign = 1.0 if os_ > 0.0 else (-1.0 if os_ < 0.0 else 0.0)
+            xn = _Dual(xn, s / c.on0 if on > 0.0 else 0.0)
+            xs = _Dual(xs, 0.0, sign * s / c.os0)
         return xn * xn, xs * xs
 
-    r = []
-    for k in range(intervals + 1):
-        xn2, xs2 = normalised(k / intervals)
-        r.append((xn2 + xs2).sqrt())
-    g, beta = [], []
-    for k in range(intervals):
-        xn2, xs2 = normalised((k + 0.5) / intervals)
-        if xn2.v + xs2.v <= 0.0:  # at the origin: mode I (coupled._equivalent_opening)
-            y_n, y_s, r2 = _Dual(c.g0n), _ZERO, _ONE
+    def _radius(self, s: float, dual: bool) -> Any:
+        """``r = √(x_n² + x_s²)`` at path fraction s."""
+        xn2, xs2 = self._normalised(s, dual)
+        return _sqrt(xn2 + xs2)
+
+    def _mixity(self, s: float, dual: bool) -> tuple[Any, Any]:
+        """``(g, β)`` at path fraction s; at the origin mode I (coupled._equivalent_opening)."""
+        xn2, xs2 = self._normalised(s, dual)
+        if _value(xn2 + xs2) <= 0.0:
+            y_n, y_s, r2 = (_Dual(self._c.g0n), _ZERO, _ONE) if dual else (self._c.g0n, 0.0, 1.0)
         else:
-            y_n, y_s, r2 = xn2 * c.g0n, xs2 * c.g0s, xn2 + xs2
-        g.append((y_n + y_s) / r2)
-        beta.append(y_s / (y_n + y_s))
-    return r, g, beta
+            y_n, y_s, r2 = xn2 * self._c.g0n, xs2 * self._c.g0s, xn2 + xs2
+        return (y_n + y_s) / r2, y_s / (y_n + y_s)
 
 
 class _Spring:
@@ -384,7 +409,7 @@ def integrate_energy_mix(
     assert state.failure_energy is not None
     assert state.normal_opening is not None and state.shear_opening is not None
     c = _Constants(law)
-    paths = [_path(c, *p, intervals) for p in zip(
+    paths = [_Path(c, *p, intervals) for p in zip(
         state.normal_opening[rows].tolist(), state.shear_opening[rows].tolist(),
         dn[rows].tolist(), ds[rows].tolist(), strict=True)]
     springs = [_Spring(*h) for h in zip(state.damage[rows].tolist(),
@@ -392,30 +417,29 @@ def integrate_energy_mix(
                                         state.failure_energy[rows].tolist(), strict=True)]
     guess: list[float] | None = None  # ΔD left by the last sub-interval [N/mm]
     for k in range(intervals):
-        beta = [b[k] for _, _, b in paths]
         rest = _remaining_dissipation(c, [h.dis for h in springs], [h.dis2 for h in springs],
-                                      beta, guess)
-        guess = [_advance(h, r[k], r[k + 1], g[k], b[k], x)
-                 for h, (r, g, b), x in zip(springs, paths, rest, strict=True)]
+                                      [p.beta[k] for p in paths], guess)
+        guess = [_advance(h, p, k, x) for h, p, x in zip(springs, paths, rest, strict=True)]
     return EnergyStep(springs)
 
 
-def _advance(h: _Spring, r_a: _Dual, r_b: _Dual, g: _Dual, beta: _Dual,
-             rest: _Remaining) -> float:
-    """One sub-interval of spring ``h`` from r_a to r_b at the mixity of its midpoint.
+def _advance(h: _Spring, path: _Path, k: int, rest: _Remaining) -> float:
+    """Sub-interval k of spring ``h`` along ``path`` at the mixity of its midpoint.
 
-    ``g`` [N/mm], ``beta`` of the midpoint, ``rest`` = ΔD [N/mm] (module docstring); the
-    threshold is first checked on values, the derivatives follow where the spring moves.
-    Updates ``h``; returns the ΔD left for the next sub-interval's guess [N/mm].
+    ``rest`` is ΔD [N/mm] (module docstring). The threshold is checked on values; the
+    derivatives follow where the spring moves. Updates ``h``; returns the ΔD left for the
+    next sub-interval's guess [N/mm].
     """
     if h.failed:
         return rest.v
-    d = h.d
-    r_top = _upper(r_a, r_b)
-    if rest.v / g.v > 1.0 - d.v:  # a softening triangle exists (q = ΔD/g > 1 − d)
-        if not r_top.v > _triangle(rest.v / g.v, d.v)[1]:
+    d, g = h.d, path.g[k]
+    r_top = max(path.r[k], path.r[k + 1])
+    if rest.v / g > 1.0 - d.v:  # a softening triangle exists (q = ΔD/g > 1 − d)
+        if not r_top > _triangle(rest.v / g, d.v)[1]:
             return rest.v  # below the threshold κ: elastic
-        rf, kappa, c = _triangle(rest.dual() / g, d)
+        r_a, r_b, g, beta = path.duals(k)
+        r_top = _upper(r_a, r_b)
+        rf, kappa, c = _triangle(rest.dual(beta) / g, d)
         # a jump where κ fell below r_a (the mixity moved), then the ramp along r
         breaks = r_top.v >= rf.v
         r_lo = _upper(r_a, kappa)
@@ -430,9 +454,10 @@ def _advance(h: _Spring, r_a: _Dual, r_b: _Dual, g: _Dual, beta: _Dual,
         h.d = _ONE if breaks else _upper(d_new, d)
         h.failed = breaks
     else:  # snap: fails once it stores ΔD, booking what it stores
-        if not _stored(r_top.v, g.v, d.v) >= rest.v:
+        if not _stored(r_top, g, d.v) >= rest.v:
             return rest.v
-        booked = _stored(r_top, g, d)
+        r_a, r_b, g, beta = path.duals(k)
+        booked = _stored(_upper(r_a, r_b), g, d)
         h.d, h.failed = _ONE, True
     h.dis = h.dis + booked
     h.dis2 = h.dis2 + beta * booked
