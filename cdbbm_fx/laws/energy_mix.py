@@ -62,16 +62,19 @@ the sub-interval's start. :math:`D_{II}` grows by :math:`\beta` times each incre
 through every sub-interval by forward-mode differentiation (:class:`_Dual`, the implicit
 :math:`\Delta D` by the implicit-function theorem): the step's exact algorithmic tangent.
 
-**Cost.** An evaluation holds few springs to integrate (2–4 on the quick MMB-BK, whose
-other springs are intact or failed) in up to 32 sequential sub-intervals, each with a
-Newton solve for :math:`\Delta D`. Vectorised over so few springs, every NumPy call is
-pure overhead, so only what does not depend on the history is vectorised (the path's
-points and midpoints, :func:`_path`, all at once); the sub-intervals then run per spring
-on Python floats (:func:`_advance`), and the :math:`\Delta D` Newton on all springs in
-lockstep (:func:`_remaining_dissipation`: one iteration count for all, as the vectorised
-loop had). The arithmetic is that of the NumPy form it replaced, operation by operation
-(:func:`_power` mirrors NumPy's ``array ** scalar``), so the results are the same to the
-bit.
+**Cost.** An evaluation integrates few springs (2–4 per call on the quick MMB-BK: the
+others are intact below onset or failed) through up to 32 sequential sub-intervals, each
+with a Newton solve for :math:`\Delta D`; vectorised over so few springs, every NumPy call
+was overhead (the law took about 90 % of the quick CDBBM run). So the springs run one by one on
+Python floats: the path's values first (:class:`_Path`), the threshold checked on values,
+the derivatives only where a spring moves (:meth:`_Path.duals`, :meth:`_Remaining.dual`),
+and the :math:`\Delta D` Newton of all springs in lockstep
+(:func:`_remaining_dissipation`: one iteration count for all, the vectorised form's, so a
+spring's :math:`\Delta D` depends, within the Newton's tolerance, on the springs evaluated
+with it). The arithmetic is the vectorised form's, operation by operation (:func:`_power`
+mirrors NumPy's ``array ** scalar``): the results are the same to the bit. The cost grows
+with the springs integrated, about 20 µs per spring and sub-interval: a call with
+hundreds of them is slower than the vectorised form was.
 
 **State.** :attr:`CohesiveState.damage` is :math:`d`, :attr:`CohesiveState.dissipated`
 :math:`D`; :math:`D_{II}` of an intact spring is kept in
@@ -287,9 +290,11 @@ class _Remaining:
         self.v, self._at = v, at
 
     def dual(self, beta: _Dual) -> _Dual:
-        """ΔD with its derivative by the implicit-function theorem (see
-        :func:`_remaining_dissipation`): :math:`∂ΔD = -(f_D ∂D + f_{D_{II}} ∂D_{II} +
-        f_β ∂β)/f'` at the solution, ``beta`` the mixity's β with its derivative."""
+        """ΔD with its derivative; ``beta``: the mixity's β with its derivative.
+
+        By the implicit-function theorem (see :func:`_remaining_dissipation`):
+        :math:`∂ΔD = -(f_D ∂D + f_{D_{II}} ∂D_{II} + f_β ∂β)/f'` at the solution.
+        """
         if self._at is None:
             return _ZERO
         d_tot, d_two, fx, b, gs, w = self._at
@@ -365,8 +370,9 @@ class _Path:
         """``(x_n², x_s²)`` at path fraction s (floats, or :class:`_Dual` if ``dual``)."""
         c = self._c
         on, os_ = self._n0 + s * self._step_n, self._s0 + s * self._step_s
-        xn, xs = (on if on > 0.0 else 0.0) / c.on0, abs(os_) / c.os0
-        if dual:
+        xn: Any = (on if on > 0.0 else 0.0) / c.on0
+        xs: Any = abs(os_) / c.os0
+        if dual:  # ∂x_n/∂δ_n = s/δ_n0 while open, ∂x_s/∂δ_s = sign(δ_s) s/δ_s0
             sign = 1.0 if os_ > 0.0 else (-1.0 if os_ < 0.0 else 0.0)
             xn = _Dual(xn, s / c.on0 if on > 0.0 else 0.0)
             xs = _Dual(xs, 0.0, sign * s / c.os0)

@@ -17,6 +17,7 @@ from cdbbm_fx.laws.bilinear import (
     dissipated_energy_density,
     evaluate_cohesive,
 )
+from cdbbm_fx.laws.energy_mix import _Constants, _Path, _power, integrate_energy_mix
 from cdbbm_fx.scene import SceneError, create_scene
 
 G_IC, G_IIC, ETA = 0.26, 1.002, 2.0
@@ -193,6 +194,52 @@ def test_tangent_matches_finite_differences_on_non_proportional_steps():
     # the damage's own share of the tangent is not negligible (else the test is vacuous)
     secant = {0: resp.normal_secant, 1: resp.shear_secant}
     assert np.max(np.abs(resp.normal_tangent - secant[0])[soft]) > 0.1 * law.normal.stiffness
+
+
+def test_springs_evaluated_together_are_each_integrated_alone():
+    """The per-spring loop keeps the springs apart (an index slip would mix their
+    histories): each spring evaluated alone, with the same sub-interval count, gets its
+    result within the ΔD Newton's tolerance (|f| ≤ 1e-13 G_max, iterated in lockstep over
+    the springs evaluated together; measured ≤ 7e-14 of each column's largest value)."""
+    law = _law()
+    state, dn, ds = _random_softening_state(law, 5)
+    rows = ~state.failed & (state.damage > 0.0)
+    assert np.count_nonzero(rows) > 100
+    for intervals in (1, 7):
+        together = integrate_energy_mix(law, state, dn, ds, rows, intervals)
+        for j, i in enumerate(np.flatnonzero(rows)[::9]):
+            alone = integrate_energy_mix(law, state, dn, ds, np.arange(rows.size) == i,
+                                         intervals)
+            assert alone.failed[0] == together.failed[j * 9]
+            for name in ("damage", "dissipated", "dissipated_shear", "dd_dn", "dd_ds"):
+                col = getattr(together, name)
+                assert (abs(getattr(alone, name)[0] - col[j * 9])
+                        <= 1e-12 * np.max(np.abs(col))), (name, i)
+
+
+@pytest.mark.parametrize("e", [2.0, 0.5, -1.0, 1.0, 0.0, 1.45, 2.284])
+def test_the_power_is_numpys(e):
+    """The loop's B^η is NumPy's ``array ** scalar`` (:meth:`MixedModeLaw.bk_toughness`)
+    to the bit, fast paths included (e = 2, 0.5, −1 differ from C's ``pow`` in ~0.1 % of
+    the values)."""
+    b = np.random.default_rng(0).uniform(0.0, 1.0, 20000)
+    np.testing.assert_array_equal([_power(x, e) for x in b.tolist()], b**e)
+
+
+def test_path_values_are_those_of_its_duals():
+    """The threshold is checked on the path's float values and the step taken on its
+    duals: the two agree to the bit (open, closed and compressed points, both signs)."""
+    law = _law()
+    c = _Constants(law)
+    n0, s0 = law.normal.onset_opening, law.shear.onset_opening
+    ends = [(-0.5, 0.0, 1.5, 2.0), (0.0, 0.0, 0.0, 0.0), (0.3, -1.0, -0.2, 1.0),
+            (2.0, 0.5, 2.0, 0.5), (-1.0, -1.0, -2.0, 0.0)]
+    for a, b, p, q in ends:
+        path = _Path(c, a * n0, b * s0, p * n0, q * s0, 8)
+        for k in range(8):
+            r_a, r_b, g, beta = path.duals(k)
+            assert (r_a.v, r_b.v, g.v, beta.v) == (path.r[k], path.r[k + 1], path.g[k],
+                                                   path.beta[k])
 
 
 def test_the_mode_two_ledger_survives_a_checkpoint():
