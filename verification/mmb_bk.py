@@ -75,6 +75,9 @@ with the least margin. The energy per area is G_c(β) within 0.7 %; the peaks' r
 −1.2…−3 % is the size the traction runs had against the theory with their own energy
 (−1.4…−3.1 %), so not the toughness: presumably the cohesive zone the theory leaves out
 at initiation (longest in mode II, 0.62–1.25 mm; not measured here).
+The CPU column is session 10's; the energy mode mix's law has since run per spring on
+floats with the same numbers (``docs/laminates.md``, "Cost of the energy mode mix": the
+CDBBM at β = 0.5 52 → 30 s back to back on the loaded machine, identical history).
 
 Session 9, the traction mode mix (``cohesive.mode_mix = traction``, the default), with the
 corrected theory also evaluated with the run's energy in place of G_c:
