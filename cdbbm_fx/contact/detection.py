@@ -16,7 +16,9 @@ As in DDA, every contact is a vertex of one sub-block against an edge of another
   the smallest absolute gap;
 * one contact per vertex *location*: sub-blocks bonded around a vertex (and the two faces
   of a crack, which share mesh vertices) would otherwise put several coincident contacts
-  at one point.
+  at one point. The vertex of the sub-block first in the mesh input wins (then its master
+  first in the input): the same contact on any number of ranks
+  (:mod:`cdbbm_fx.contact.parallel`).
 
 Everything is vectorised over the candidate pairs.
 """
@@ -98,6 +100,7 @@ def detect_contacts(
     slave_cells: npt.NDArray[np.bool_] | None = None,
     pair_filter: Callable[[npt.NDArray[np.int32], npt.NDArray[np.int32]],
                           npt.NDArray[np.bool_]] | None = None,
+    cell_order: npt.NDArray[np.int64] | None = None,
 ) -> ContactPairs:
     """Vertex–edge contacts of the active sides in the current configuration.
 
@@ -110,6 +113,9 @@ def detect_contacts(
         slave_cells: Cells whose vertices may be slaves (owned cells), or None for all.
         pair_filter: ``f(slave_cells, master_cells)`` → which candidate pairs may carry a
             contact (parallel runs keep pairs the matrix layout can hold), or None.
+        cell_order: Rank-independent index of every local cell (``original_cells``):
+            at a location the smallest slave, then master, index wins; None: the lowest
+            side index wins (the local numbering).
 
     Returns:
         At most one contact per vertex location.
@@ -163,9 +169,13 @@ def detect_contacts(
     order = np.lexsort((np.abs(gap), outside > 0.0, vi))
     first = order[np.r_[True, vi[order][1:] != vi[order][:-1]]]
     vi, mi, s, gap = vi[first], mi[first], s[first], gap[first]
-    # one contact per vertex location (lowest side index wins: deterministic)
+    # one contact per vertex location (cell_order, then the lowest side index, wins)
     loc = locations[sides[v_side[vi]], v_end[vi]]
-    order = np.lexsort((sides[v_side[vi]], loc))
+    if cell_order is None:
+        order = np.lexsort((sides[v_side[vi]], loc))
+    else:
+        order = np.lexsort((sides[v_side[vi]], cell_order[surface.cells[sides[mi]]],
+                            cell_order[v_cell[vi]], loc))
     first = order[np.r_[True, loc[order][1:] != loc[order][:-1]]]
     vi, mi, s, gap, loc = vi[first], mi[first], s[first], gap[first], loc[first]
     s = np.clip(s, 0.0, 1.0)

@@ -34,7 +34,15 @@ import numpy.typing as npt
 
 from cdbbm_fx.contact.detection import ContactPairs, detect_contacts, vertex_locations
 from cdbbm_fx.contact.law import LOCKED, OPEN, SLIDING, ContactLaw, next_states
+from cdbbm_fx.contact.parallel import (
+    PairLayout,
+    gather_facet_keys,
+    keep_rank_winners,
+    location_keys,
+    share_location_states,
+)
 from cdbbm_fx.contact.surface import ContactSurface
+from cdbbm_fx._mpi import allreduce_array
 from cdbbm_fx.subblocks.context import SubBlockContext
 from cdbbm_fx.subblocks.kinematics import displacement_modes
 from cdbbm_fx.subblocks.springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
@@ -121,10 +129,13 @@ class ContactTerm(TermBase):
             converged contacts penetrate more is cut by the steppers).
 
     Parallel runs: each rank detects the contacts whose vertex lies on a sub-block it owns,
-    against the sides of its owned and ghost sub-blocks. Crack faces are interior facets,
+    against the sides of its owned and ghost sub-blocks (the crack faces of every local
+    facet, whichever rank assembles its cohesive springs). Crack faces are interior facets,
     so the sub-block across one is always a ghost (``GhostMode.shared_facet``); contact on
     the outer boundary is serial-only, since the boundary sides of ghosts are not known.
-    Counts, penetration and friction work are reduced over ranks.
+    The ranks keep the serial run's contacts (:mod:`cdbbm_fx.contact.parallel`): one per
+    vertex location over all ranks, the committed location states and the opened
+    interfaces shared. Counts, penetration and friction work are reduced over ranks.
 
     Raises:
         NotImplementedError: Under MPI when the surface includes the outer boundary.
@@ -165,7 +176,16 @@ class ContactTerm(TermBase):
         #: a cache of :meth:`closed_springs` is valid while it is unchanged.
         self.version = 0
         self._entries: Any = None
-        self._neighbours = self._facet_neighbour_keys() if ctx.comm.size > 1 else None
+        self._layout = PairLayout(ctx.topology, ctx.comm) if ctx.comm.size > 1 else None
+        if self._layout is not None:  # rank-independent keys of the vertex locations
+            lo = allreduce_array(ctx.comm, ctx.topology.centroids.min(axis=0, initial=np.inf),
+                                 "min")
+            hi = allreduce_array(ctx.comm, ctx.topology.centroids.max(axis=0, initial=-np.inf),
+                                 "max")
+            self._key_tolerance = 1e-9 * (float(np.max(hi - lo)) or 1.0)
+            table = np.zeros((n_loc, 2))
+            table[self.locations.ravel()] = surface.ends.reshape(-1, 2)
+            self._location_keys = location_keys(table, self._key_tolerance)
         self._pattern = self._potential_pairs()
         self.needs_new_pattern = False
         # statistics
@@ -180,24 +200,12 @@ class ContactTerm(TermBase):
         self.frozen_contacts = 0
 
     # -- sparsity ------------------------------------------------------------------------
-    def _facet_neighbour_keys(self) -> npt.NDArray[np.int64]:
-        """Sorted keys i·n + j of the sub-block pairs sharing a facet (both orders)."""
-        c = self.ctx.topology.interior.cells.astype(np.int64)
-        n = self.ctx.topology.num_local
-        return np.unique(np.concatenate([c[:, 0] * n + c[:, 1], c[:, 1] * n + c[:, 0]]))
-
     def _pair_filter(
         self, slave: npt.NDArray[np.int32], master: npt.NDArray[np.int32]
     ) -> npt.NDArray[np.bool_]:
-        """Pairs a parallel matrix layout can hold: both owned, or facet neighbours.
-
-        Facet neighbours are ghosts of each other's ranks (``GhostMode.shared_facet``).
-        """
-        topo = self.ctx.topology
-        both_owned = (slave < topo.num_owned) & (master < topo.num_owned)
-        assert self._neighbours is not None
-        keys = slave.astype(np.int64) * topo.num_local + master
-        return both_owned | np.isin(keys, self._neighbours)
+        """Pairs a parallel matrix layout can hold (:class:`~cdbbm_fx.contact.parallel.PairLayout`)."""
+        assert self._layout is not None
+        return self._layout(slave, master)
 
     def _potential_pairs(self) -> set[tuple[int, int]]:
         """Cell pairs near each other on the contact surface (reserved in the sparsity)."""
@@ -212,7 +220,7 @@ class ContactTerm(TermBase):
         radius = 2.0 * longest + 2.0 * self.search_distance
         pairs = cKDTree(topo.centroids[cells]).query_pairs(radius, output_type="ndarray")
         pairs = np.sort(cells[pairs], axis=1)
-        if self._neighbours is not None:
+        if self._layout is not None:
             pairs = pairs[self._pair_filter(pairs[:, 0], pairs[:, 1])]
         return {(int(a), int(b)) for a, b in pairs}
 
@@ -241,6 +249,8 @@ class ContactTerm(TermBase):
                             else 0)
         failed_rows = np.unique(rows[coh.state.failed])
         failed_rows = failed_rows[alive[failed_rows] == 0]
+        if self._layout is not None:  # a facet's springs live on one rank, its sides on all
+            failed_rows = gather_facet_keys(self.ctx.comm, self.ctx.topology, failed_rows)
         self.surface.activate(failed_rows)
 
     # -- the step ------------------------------------------------------------------------
@@ -253,8 +263,14 @@ class ContactTerm(TermBase):
         pairs = detect_contacts(
             self.surface, self.locations, topo.centroids, cu, self.search_distance,
             slave_cells=owned,
-            pair_filter=self._pair_filter if self._neighbours is not None else None,
+            pair_filter=self._pair_filter if self._layout is not None else None,
+            cell_order=topo.original_cells,
         )
+        if self._layout is not None:  # one contact per location over all ranks
+            keep = keep_rank_winners(
+                self.ctx.comm, self._location_keys[pairs.location],
+                topo.original_cells[np.column_stack([pairs.slave_cell, pairs.master_cell])])
+            pairs = ContactPairs(*(a[keep] for a in pairs))
         self.detections += 1
         self.pairs = pairs
         n = pairs.size
@@ -529,8 +545,10 @@ class ContactTerm(TermBase):
         self.surface.just_opened[:] = False
         self._open_failed_interfaces()
         self.max_penetration = max(self.max_penetration, self.penetration(unknowns))
-        if self.pairs is None or self.pairs.size == 0:
+        size = 0 if self.pairs is None else self.pairs.size
+        if (self.ctx.comm.allreduce(size) if self._layout is not None else size) == 0:
             return
+        assert self.pairs is not None
         self.frozen_contacts += int(np.count_nonzero(self.frozen))
         cu = self.ctx.cell_unknowns(unknowns)
         xi = self._xi(cu)
@@ -544,6 +562,18 @@ class ContactTerm(TermBase):
         self._loc_state[loc] = self.states
         self._loc_shear[loc] = shear
         self._loc_sign[loc] = self.slip_sign
+        if self._layout is not None:  # a location's next winner may be on another rank
+            self._share_committed(loc, shear)
+
+    def _share_committed(self, loc: npt.NDArray[np.int64],
+                         shear: npt.NDArray[np.float64]) -> None:
+        """Write every rank's committed contact states into this rank's locations."""
+        values = np.column_stack([self.states, shear, self.slip_sign])
+        ids, got = share_location_states(self.ctx.comm, self._location_keys[loc], values,
+                                         self._location_keys)
+        self._loc_state[ids] = got[:, 0].astype(np.int8)
+        self._loc_shear[ids] = got[:, 1]
+        self._loc_sign[ids] = got[:, 2]
 
     def reset_trial(self) -> None:
         """Return to the states at the start of the step (a failed attempt)."""

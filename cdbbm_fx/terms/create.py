@@ -170,15 +170,16 @@ def _create_contact(
     from cdbbm_fx.contact.surface import create_contact_surface
 
     interior = ctx.topology.interior
-    potential = np.flatnonzero(fracture & interior.assemble) if fracture is not None else (
-        np.zeros(0, np.int64))
+    # the crack faces of every local facet (a facet's cohesive springs live on the rank
+    # that assembles it, its faces on every rank holding its two sub-blocks)
+    potential = np.flatnonzero(fracture) if fracture is not None else np.zeros(0, np.int64)
     surface = create_contact_surface(
         ctx.topology, np.flatnonzero(precrack), potential, boundary=ctx.scene.contact.boundary
     )
     contact = create_contact_term(ctx, surface)
     if cohesive is not None and fracture is not None:
-        rows = potential
+        rows = np.flatnonzero(fracture & interior.assemble)  # the cohesive springs' facets
         if ctx.scene.cohesive.layout == "vertex":
-            rows = np.repeat(potential, 2)
+            rows = np.repeat(rows, 2)
         contact.link_cohesive(cohesive, rows)
     return contact
