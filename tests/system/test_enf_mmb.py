@@ -169,23 +169,36 @@ def test_parallel_mmb_with_the_lever_on_two_ranks_matches_serial(cdbbm_parallel_
 
 
 @pytest.mark.mpi
-@pytest.mark.slow
-def test_parallel_enf_matches_serial():
-    """Crack-face contact in parallel: the same curve as one rank, up to the few vertex
-    locations on the partition boundary that get a contact from each side (measured 5e-4)."""
-    from mpi4py import MPI
+def test_parallel_enf_with_the_crack_tip_on_the_cut_matches_serial(
+        cdbbm_parallel_matches_serial):
+    """Crack-face contact in parallel: the serial curve to 1e-6 and the same contacts.
 
-    comm = MPI.COMM_WORLD
-    if comm.size == 1:
-        pytest.skip("compares a parallel run with a serial one (run under mpiexec -n 2)")
-    scene = create_scene("enf", overrides=COARSE)
-    parallel = CDBBMModel(scene, comm).run(None).history
-    if comm.rank == 0:
-        serial = CDBBMModel(scene, MPI.COMM_SELF).run(None).history
-        assert len(serial) == len(parallel)
-        loads = np.array([[r["load"], q["load"]] for r, q in zip(serial, parallel, strict=True)])
-        np.testing.assert_allclose(loads[:, 1], loads[:, 0], rtol=2e-3, atol=1e-6)
-        assert parallel[-1]["crack_length"] == pytest.approx(serial[-1]["crack_length"])
+    On 2 ranks the partition cuts the crack path at x = 15.15 mm; at step 46 the crack
+    tip reaches that vertex and its contact is the lower sub-block of one rank against
+    the upper sub-block of the other, across the crack and the cut (a diagonal pair, the
+    faces just opened by a spring the other rank assembles). Before
+    :mod:`cdbbm_fx.contact.parallel` each rank kept its own contact there and the loads
+    parted by 9e-5 of the peak (measured). The first 48 steps of ``COARSE``.
+    """
+    scene = create_scene("enf", {**COARSE, "loading.steps": 48, "loading.max_delta": 0.96})
+    parallel, serial = cdbbm_parallel_matches_serial(scene)
+    for key in ("contacts_closed", "open_close"):
+        assert [r[key] for r in parallel] == [r[key] for r in serial], key
+    assert serial[-1]["failed_springs"] > 10  # the crack tip passed the cut
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides", [{}, {"effects.inertia": True,
+                                            "material.density": 1.6e-3}],
+                         ids=["quasi-static", "dynamic"])
+def test_parallel_enf_matches_serial(cdbbm_parallel_matches_serial, overrides):
+    """The whole ``COARSE`` ENF on 2 ranks, quasi-static and dynamic: the serial curve to
+    1e-6 (measured 2e-8 and 2.4e-8; 3.1e-4 when each rank kept its own contact at the
+    crack-tip vertex on the cut)."""
+    scene = create_scene("enf", overrides={**COARSE, **overrides})
+    parallel, serial = cdbbm_parallel_matches_serial(scene)
+    assert [r["contacts_closed"] for r in parallel] == [r["contacts_closed"] for r in serial]
 
 
 @pytest.mark.usefixtures("serial_only")

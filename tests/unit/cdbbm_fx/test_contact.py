@@ -127,3 +127,37 @@ def test_one_contact_per_vertex_location():
     locations = [tuple(p) for p in np.round(pairs.slave_point, 9)]
     assert len(locations) == len(set(locations))
     assert {(0.0, 1.0), (1.0, 1.0), (2.0, 1.0)} <= set(locations)
+
+
+def _reorder(surface, order):
+    """The same surface with its sides in another order."""
+    return ContactSurface(*(getattr(surface, f)[order] for f in (
+        "cells", "ends", "normals", "crack", "active", "interior_rows", "just_opened")))
+
+
+def test_cell_order_picks_the_contact_at_a_shared_vertex_whatever_the_side_order():
+    # four sub-blocks around (1, 1), all faces on the surface: four candidates there
+    surf = _surface((0.0, 0.0, 1.0, 0), (1.0, 0.0, 1.0, 1), (0.0, 1.0, 1.0, 2),
+                    (1.0, 1.0, 1.0, 3), bonded=((0, 1), (1, 3), (2, 1), (3, 3)))
+    centroids = np.array([[0.5, 0.5], [1.5, 0.5], [0.5, 1.5], [1.5, 1.5]])
+    u = np.zeros((4, 6))
+    u[:, 1] = [0.0, 5e-4, -1e-3, -2e-3]  # every candidate penetrates, each vertex's
+    # edges at different gaps: only the choice between the candidates is left
+
+    def at_shared_vertex(surface, cell_order):
+        pairs = detect_contacts(surface, vertex_locations(surface, 1e-9), centroids, u, 0.1,
+                                cell_order=cell_order)
+        i = np.flatnonzero(np.all(np.isclose(pairs.slave_point, [1.0, 1.0]), axis=1))
+        assert i.size == 1
+        return int(pairs.slave_cell[i[0]]), int(pairs.master_cell[i[0]])
+
+    for cell_order, want in ((np.array([0, 1, 2, 3]), (0, 2)),
+                             (np.array([3, 2, 0, 1]), (2, 0))):
+        first = at_shared_vertex(surf, cell_order)
+        assert first == want  # the vertex of the sub-block first in cell_order wins
+        reversed_sides = at_shared_vertex(_reorder(surf, np.arange(surf.size)[::-1]),
+                                          cell_order)
+        assert reversed_sides == first
+    # the local side order alone (no cell_order) depends on the numbering
+    assert at_shared_vertex(surf, None)[0] == 0
+    assert at_shared_vertex(_reorder(surf, np.arange(surf.size)[::-1]), None)[0] == 3
