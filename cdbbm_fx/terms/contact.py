@@ -32,6 +32,7 @@ from typing import Any, ClassVar, NamedTuple, override
 import numpy as np
 import numpy.typing as npt
 
+from cdbbm_fx._mpi import allreduce_array
 from cdbbm_fx.contact.detection import ContactPairs, detect_contacts, vertex_locations
 from cdbbm_fx.contact.law import LOCKED, OPEN, SLIDING, ContactLaw, next_states
 from cdbbm_fx.contact.parallel import (
@@ -42,7 +43,6 @@ from cdbbm_fx.contact.parallel import (
     share_location_states,
 )
 from cdbbm_fx.contact.surface import ContactSurface
-from cdbbm_fx._mpi import allreduce_array
 from cdbbm_fx.subblocks.context import SubBlockContext
 from cdbbm_fx.subblocks.kinematics import displacement_modes
 from cdbbm_fx.subblocks.springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
@@ -203,7 +203,7 @@ class ContactTerm(TermBase):
     def _pair_filter(
         self, slave: npt.NDArray[np.int32], master: npt.NDArray[np.int32]
     ) -> npt.NDArray[np.bool_]:
-        """Pairs a parallel matrix layout can hold (:class:`~cdbbm_fx.contact.parallel.PairLayout`)."""
+        """Pairs the parallel matrix layout holds (:class:`.parallel.PairLayout`)."""
         assert self._layout is not None
         return self._layout(slave, master)
 
@@ -270,7 +270,7 @@ class ContactTerm(TermBase):
             keep = keep_rank_winners(
                 self.ctx.comm, self._location_keys[pairs.location],
                 topo.original_cells[np.column_stack([pairs.slave_cell, pairs.master_cell])])
-            pairs = ContactPairs(*(a[keep] for a in pairs))
+            pairs = ContactPairs._make(a[keep] for a in pairs)
         self.detections += 1
         self.pairs = pairs
         n = pairs.size
@@ -654,8 +654,6 @@ class ContactTerm(TermBase):
         """Number of contacts per state in this step, over all ranks (collective)."""
         s = self.states if self.pairs is not None else np.zeros(0, np.int8)
         local = np.array([np.count_nonzero(s == state) for state in (OPEN, SLIDING, LOCKED)])
-        from cdbbm_fx._mpi import allreduce_array
-
         total = allreduce_array(self.ctx.comm, local)
         return {"open": int(total[0]), "sliding": int(total[1]), "locked": int(total[2])}
 
