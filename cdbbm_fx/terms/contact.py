@@ -306,8 +306,12 @@ class ContactTerm(TermBase):
         new = {(int(a), int(b)) for a, b in np.sort(
             np.column_stack([pairs.slave_cell, pairs.master_cell]), axis=1)}
         missing = new - self._pattern
-        if missing:
-            self._pattern |= missing
+        self._pattern |= missing
+        # the matrix rebuild is collective: every rank takes it when one needs it (a rank
+        # deciding alone would leave the others waiting in the next collective)
+        from mpi4py import MPI
+
+        if self.ctx.comm.allreduce(bool(missing), op=MPI.LOR):
             self.needs_new_pattern = True
             self.pattern_rebuilds += 1
         self.mark_changed()
