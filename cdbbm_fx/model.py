@@ -29,7 +29,7 @@ from cdbbm_fx._threads import limit_blas_threads
 from cdbbm_fx.output.measures import Measures, region_centre
 from cdbbm_fx.output.post import PointDisplacement
 from cdbbm_fx.run import Record, RunFailure, RunResult, SteppingBase, run_model
-from cdbbm_fx.run.guards import StepGuard
+from cdbbm_fx.run.guards import ENERGY_GAIN_TOLERANCE, StepGuard
 from cdbbm_fx.run.history import write_csv
 from cdbbm_fx.run.schema import CONTACT, CORE, DYNAMIC, FRACTURE, SOLVER, columns
 from cdbbm_fx.scene import Scene, SceneError
@@ -163,8 +163,7 @@ class CDBBMModel:
 
     def stiffness_energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
         """Energy stored in every stiffness term [N·mm] (collective)."""
-        return sum(self.comm.allreduce(term.energy(unknowns, time)) for term in self.terms
-                   if term.operator is Operator.STIFFNESS)
+        return self.system.stored_energy(unknowns, time)
 
 
 class _CDBBMStepping(SteppingBase):
@@ -453,16 +452,26 @@ class _ContactStepping(_CDBBMStepping):
 
     DDA steps (or one static solve) with the open–close iteration. ``delta``/``delta_y``
     and ``load`` are the setup's (the tracked block's mean translation, the total normal
-    contact force); the dissipated energy is the friction's.
+    contact force); the dissipated energy is the friction's. A dynamic run is held to its
+    energy: the guard's *energy gain* check (:data:`~cdbbm_fx.run.guards.ENERGY_GAIN_TOLERANCE`).
     """
 
-    columns = columns(CORE, ("delta_y",), CONTACT, ("cuts",))
+    def __init__(self, model: CDBBMModel) -> None:
+        super().__init__(model)
+        dynamic = model.scene.effects.inertia
+        if dynamic:
+            self.guard.energy_gain = ENERGY_GAIN_TOLERANCE
+        self.columns = columns(CORE, ("delta_y",), CONTACT, ("cuts",),
+                               ("damped_energy",) if dynamic else ())
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
-        from cdbbm_fx.stepping.contact import ContactStepper
+        from cdbbm_fx.stepping.contact import ContactStepper, compute_load_magnitude
 
         m, s = self.model, self.model.scene.solver
         assert m.contact is not None
+        if self.guard.energy_gain is not None:  # moving the loads by the penetration tolerance
+            self.guard.energy_floor = (m.contact.penetration_tolerance
+                                       * compute_load_magnitude(m.system, s.t_end))
         self.stepper = ContactStepper(
             m.system, m.contact, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
             max_open_close=m.scene.contact.max_open_close, max_cuts=s.max_cuts,
@@ -492,6 +501,7 @@ class _ContactStepping(_CDBBMStepping):
             "cuts": state.cuts,
             "contacts_closed": counts["sliding"] + counts["locked"],
             "penetration": contact.penetration(state.unknowns),
+            "damped_energy": state.damped_energy,
         }
         return Record(row, work=state.external_work, unknowns=state.unknowns)
 
@@ -503,6 +513,8 @@ class _ContactStepping(_CDBBMStepping):
         summary["contact"] = {
             "open_close_iterations": contact.open_close_iterations,
             "step_cuts": st.total_cuts if st is not None else 0,
+            "chatter_cuts": st.chatter_cuts if st is not None else 0,
+            "missed_contact_cuts": st.missed_contact_cuts if st is not None else 0,
             "max_penetration": contact.max_penetration,
             "penetration_tolerance": contact.penetration_tolerance,
             "pattern_rebuilds": contact.pattern_rebuilds,
@@ -512,3 +524,6 @@ class _ContactStepping(_CDBBMStepping):
             "final_states": contact.counts(),
             **contact.chatter_report(),
         }
+        if self.guard.energy_gain is not None:
+            summary["energy_created"] = self.guard.energy_created
+            summary["energy_scale"] = self.guard.energy_scale

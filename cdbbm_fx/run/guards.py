@@ -16,6 +16,17 @@ wrong curve through:
   in a dynamic run) leaves the balance, so only a loss may exceed the quadrature bound,
   and only by what the load drops can free. The factor 2 leaves room for steps over which
   P is not monotone; the stability suite asserts factor 1. Plus ``1e-6 W`` for round-off.
+- *energy gain* (dynamic runs of bodies in contact, the blocks): the DDA step with frozen
+  contact states is dissipative (Newmark β = ½, γ = 1: each step loses ½ ΔaᵀKΔa), so the
+  total energy ``E = K + U + D + D_ratio − W`` of a step may only fall, up to round-off.
+  What penalty contact creates (a penalty raised on a contact that starts the step
+  penetrating, contacts detected again on a moved geometry) is summed over the steps,
+  ``G_n = Σ_k max(0, E_k − E_{k−1})``, and the run stops once
+  ``G_n > ENERGY_GAIN_TOLERANCE · S_n``, S_n the run's energy scale: the largest |W|, U
+  or K so far, and at least the work of the loads over the penetration tolerance (a
+  block at rest stores ~1e-11 N·mm, where a contact found again on the settled geometry
+  moves 1 % of it). Step by step, so that the dissipation of an impact cannot hide a
+  later gain.
 
 The checks are vectorised over the springs and cost nothing next to a solve.
 """
@@ -30,10 +41,14 @@ import numpy as np
 
 from cdbbm_fx.run.status import RunFailure
 
-__all__ = ["ENERGY_MARGIN", "StabilityError", "StepGuard", "step_energy_bounds"]
+__all__ = ["ENERGY_GAIN_TOLERANCE", "ENERGY_MARGIN", "StabilityError", "StepGuard",
+           "step_energy_bounds"]
 
 #: Factor on the trapezoidal error bound of the energy check (see the module docstring).
 ENERGY_MARGIN = 2.0
+#: Largest energy a dynamic contact run may create, summed step by step, as a fraction of
+#: its energy scale (module docstring; docs/contact.md has the measurements behind it).
+ENERGY_GAIN_TOLERANCE = 0.01
 
 
 def step_energy_bounds(p0: float, d0: float, p1: float, d1: float) -> tuple[float, float]:
@@ -66,13 +81,29 @@ class StepGuard:
         dynamic: A dynamic run: the balance also holds the columns ``kinetic_energy`` and
             ``damped_energy`` (what the dynamic ratio removed), and only energy *creation*
             is checked, since the implicit step itself dissipates (numerical damping).
+        energy_gain: Check the *energy gain* (module docstring) with this tolerance
+            (a fraction of the energy scale), from the ledger's ``energy_residual``; None:
+            no such check.
+
+    Attributes:
+        energy_created: G_n, the energy created so far, step by step [N·mm].
+        energy_scale: S_n, the largest |W|, U or K so far, at least
+            :attr:`energy_floor` [N·mm].
+        energy_floor: Smallest energy scale [N·mm] (set by the stepping: the loads
+            times the penetration tolerance).
     """
 
-    def __init__(self, cohesive: Any, comm: Any, *, energy: bool, dynamic: bool = False) -> None:
+    def __init__(self, cohesive: Any, comm: Any, *, energy: bool, dynamic: bool = False,
+                 energy_gain: float | None = None) -> None:
         self.cohesive = cohesive
         self.comm = comm
         self.energy = energy
         self.dynamic = dynamic
+        self.energy_gain = energy_gain
+        self.energy_created = 0.0
+        self.energy_scale = 0.0
+        self.energy_floor = 0.0
+        self._total: float | None = None  # E = −residual of the last step
         self.trapezoid = 0.0  # Σ b_k
         self.release = 0.0  # Σ s_k
         self.previous: tuple[float, float] = (0.0, 0.0)
@@ -94,6 +125,27 @@ class StepGuard:
             self._check_springs(where)
         if self.energy:
             self._check_energy(where, row)
+        if self.energy_gain is not None:
+            self._check_energy_gain(where, row)
+
+    def _check_energy_gain(self, where: str, row: Mapping[str, float]) -> None:
+        total = -float(row["energy_residual"])  # K + U + D + D_ratio − W
+        if self._total is not None:
+            self.energy_created += max(0.0, total - self._total)
+        self._total = total
+        self.energy_scale = max(self.energy_scale, self.energy_floor,
+                                abs(float(row["external_work"])),
+                                float(row["elastic_energy"]), float(row["kinetic_energy"]))
+        allowed = self.energy_gain * self.energy_scale  # type: ignore[operator]
+        if self.energy_created > allowed:
+            raise StabilityError(
+                f"{where}: check 'energy gain' failed: the DDA steps created "
+                f"{self.energy_created:.4g} N·mm (K + U + D − W grew step by step), more "
+                f"than {self.energy_gain:g} × the run's energy scale "
+                f"{self.energy_scale:.4g} N·mm; penalty contact gains energy when a step "
+                "ends deep in a contact: reduce solver.dt, or lower contact.stiffness "
+                "(a penalty raised on a penetrating contact creates energy)",
+                step=self._step, check="energy gain")
 
     def _check_springs(self, where: str) -> None:
         st = self.cohesive.state
@@ -163,6 +215,9 @@ class StepGuard:
                                   self.max_ratio, self.residual, self.unstable_release])}
         for k, v in (self._last or {}).items():
             out[f"last_{k}"] = v
+        if self.energy_gain is not None:
+            out["gain"] = np.array([self.energy_created, self.energy_scale,
+                                    np.nan if self._total is None else self._total])
         return out
 
     def load_state_dict(self, state: Mapping[str, np.ndarray]) -> None:
@@ -172,3 +227,7 @@ class StepGuard:
         self.previous = (p, d)
         last = {k[5:]: np.array(v) for k, v in state.items() if k.startswith("last_")}
         self._last = last or None
+        if "gain" in state:
+            created, scale, total = (float(v) for v in state["gain"])
+            self.energy_created, self.energy_scale = created, scale
+            self._total = None if math.isnan(total) else total

@@ -14,6 +14,10 @@ returns the number of changes. The iteration:
    remedy for deep penetration) and start the rounds again, at most
    :data:`~cdbbm_fx.terms.contact.MAX_PENALTY_INCREASES` times; after that the step is
    accepted with the penetration over its tolerance (reported).
+
+A contact that keeps changing state is frozen by the contact term (its chattering guard);
+where the stepper turned freezing off (``contact.freeze_chattering``), such a contact
+fails the iteration at once (``contact.chattering``), and the step is cut.
 """
 
 from __future__ import annotations
@@ -89,5 +93,5 @@ def iterate_open_close(
             contact.stiffen(penalty_factor(penetration, contact.penetration_tolerance))
             rounds = 0
             continue
-        if rounds >= max_rounds:
+        if rounds >= max_rounds or getattr(contact, "chattering", 0):
             return OpenCloseResult(False, rounds)

@@ -171,6 +171,15 @@ class SubBlockSystem:
         A.assemble()
         return A
 
+    def stored_energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
+        """Energy stored in every stiffness term at ``unknowns`` [N·mm] (collective).
+
+        Each term's own :meth:`~cdbbm_fx.terms.base.TermBase.energy` (strains, spring
+        openings): free of the round-off of ½ aᵀKa under large rigid motions.
+        """
+        return sum(self.ctx.comm.allreduce(term.energy(unknowns, time)) for term in self.terms
+                   if term.operator is Operator.STIFFNESS)
+
     def create_vector(self) -> Any:
         """A ghosted PETSc vector in the layout of the sub-block space."""
         from dolfinx.fem import petsc as fem_petsc

@@ -16,11 +16,25 @@ Each step (paper Sec. 6, modules 2–3):
 3. check the states (:mod:`cdbbm_fx.solve.open_close`); if any changed, go back to 2.
    After ``max_open_close`` rounds the step is cut in half and retried from a_n (at most
    ``max_cuts`` times, :mod:`cdbbm_fx.solve.stepsize` rule ``CONTACT``), as the paper
-   describes.
+   describes;
+4. check the end of the step for a vertex that penetrates a side it had no contact with
+   (:meth:`~cdbbm_fx.terms.contact.ContactTerm.missed_penetration`: it moved farther than
+   the search distance in one step). Such a step is cut too; a static solve, which has
+   no step to cut, fails with a message.
+
+Dynamic runs cut a step whose contacts chatter (change state ``flip_limit`` times) rather
+than freeze them, and freeze only at the last allowed cut: a frozen contact keeps sliding
+with its first slip direction and may carry tension, so its friction can push the block
+along (measured: a 1 mm drop onto a penalty of 100 E·B created 1.9 N·mm, 10⁴ times the
+block's potential energy; docs/contact.md).
 
 The operator is factorized again only when it changed (new contact states, penalty or
 step size: :class:`~cdbbm_fx.solve.linear.DirectSolve`). The step accepted,
-v_{n+1} = ratio·(2Δa/Δt − v_n) (Eq. 7 with the dynamic ratio).
+v_{n+1} = ratio·(2Δa/Δt − v_n) (Eq. 7 with the dynamic ratio); the energy the ratio
+removes, ½ (1 − ratio²) v̂ᵀMv̂ per step, is booked as ``damped_energy``. The elastic
+energy is the sum of the terms' own energies (strains and spring openings), not ½ aᵀKa,
+whose round-off (ε‖K‖‖a‖², 1e-9 N·mm for a block translated by 1 mm on bonding springs
+of 1e7 N/mm) would drown the weight of a small block.
 """
 
 from __future__ import annotations
@@ -45,7 +59,24 @@ from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
 from cdbbm_fx.terms.base import Operator
 from cdbbm_fx.terms.contact import ContactTerm
 
-__all__ = ["ContactStepState", "ContactStepper"]
+__all__ = ["ContactStepState", "ContactStepper", "compute_load_magnitude"]
+
+
+def compute_load_magnitude(system: SubBlockSystem, t: float) -> float:
+    """Σ |f_x| + |f_y| of the external loads f(t) over the sub-blocks [N] (collective).
+
+    The translational entries (u0, v0) of f(t): the weight of every sub-block and the
+    point loads, without the cancellation of a resultant.
+    """
+    f = system.create_vector()
+    try:
+        system.assemble_rhs(f, t)
+        owned = system.ctx.V.dofmap.index_map.size_local
+        with f.localForm() as loc:
+            local = float(np.abs(np.asarray(loc.array)[: owned * 6].reshape(-1, 6)[:, :2]).sum())
+    finally:
+        f.destroy()
+    return float(system.ctx.comm.allreduce(local))
 
 
 class ContactStepState(NamedTuple):
@@ -60,6 +91,7 @@ class ContactStepState(NamedTuple):
         kinetic_energy: ½ vᵀMv [N·mm].
         open_close: Open–close rounds of this step.
         cuts: Step halvings of this step.
+        damped_energy: Energy the dynamic ratio removed so far [N·mm].
     """
 
     step: int
@@ -70,6 +102,7 @@ class ContactStepState(NamedTuple):
     kinetic_energy: float
     open_close: int
     cuts: int
+    damped_energy: float = 0.0
 
 
 class ContactStepper:
@@ -90,6 +123,9 @@ class ContactStepper:
     Attributes:
         solver: The linear solver of the last run (its ``factorizations``, ``solves``).
         penetration_exceeded: Steps accepted with the penetration over its tolerance.
+        chatter_cuts: Steps cut because a contact chattered (dynamic runs).
+        missed_contact_cuts: Steps cut because a vertex penetrated a side it had no
+            contact with at the step start.
     """
 
     def __init__(
@@ -120,6 +156,8 @@ class ContactStepper:
         self.timer = timer
         self.total_cuts = 0
         self.penetration_exceeded = 0
+        self.chatter_cuts = 0
+        self.missed_contact_cuts = 0
         self.solver: DirectSolve | None = None
 
     def _matrices(self) -> tuple[Any, Any]:
@@ -142,7 +180,7 @@ class ContactStepper:
         a, v, da, x = (sys_.create_vector() for _ in range(4))
         f_old, f_new, work = (sys_.create_vector() for _ in range(3))
         sys_.assemble_rhs(f_old, 0.0)
-        external, t_done, step, state = 0.0, 0.0, 0, None
+        external, t_done, step, state, damped = 0.0, 0.0, 0, None, 0.0
         base_dt = math.nan
         control = create_step_controller(StepRule.CONTACT, max_cuts=self.max_cuts)
         try:
@@ -180,17 +218,20 @@ class ContactStepper:
                     x.axpy(1.0, da)
                     return True
 
+                # freeze chattering contacts only where no cut is left (module docstring)
+                contact.freeze_chattering = not self.dynamic or control.at_limit
                 result = iterate_open_close(contact, solve, x, max_rounds=self.max_open_close)
-                if not result.converged:
+                failure = None if result.converged else self._unsettled(step, t_new)
+                if failure is None:
+                    with x.localForm() as loc:
+                        missed = contact.missed_penetration(np.asarray(loc.array))
+                    if missed > contact.penetration_tolerance:
+                        failure = self._missed(step, t_new, dt, missed)
+                if failure is not None:
                     problem.reset_trial()
                     self.total_cuts += 1
                     if not self.dynamic or not control.cut():
-                        raise StepFailure(
-                            f"step {step + 1} (t = {t_new:.6g} ms): the open–close iteration "
-                            f"did not settle in {self.max_open_close} rounds"
-                            + (f" after {self.max_cuts} step halvings" if self.dynamic else "")
-                            + " (contact.max_open_close, solver.max_cuts)"
-                        )
+                        raise StepFailure(failure)
                     continue
                 self.penetration_exceeded += result.over_tolerance
                 external += 0.5 * float(f_old.dot(da) + f_new.dot(da))
@@ -199,21 +240,22 @@ class ContactStepper:
                 kinetic = 0.0
                 if M is not None:
                     v.scale(-1.0)
-                    v.axpy(2.0 / dt, da)
+                    v.axpy(2.0 / dt, da)  # v̂ = 2Δa/Δt − v_n (Eq. 7)
+                    M.mult(v, work)
+                    raw = 0.5 * float(v.dot(work))
                     v.scale(self.ratio)
                     v.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
-                    M.mult(v, work)
-                    kinetic = 0.5 * float(v.dot(work))
+                    kinetic = self.ratio**2 * raw
+                    damped += raw - kinetic
                 problem.commit(a)
                 with a.localForm() as loc:
                     unknowns = np.array(loc.array, copy=True)
-                K.mult(a, work)
-                elastic = 0.5 * float(a.dot(work)) + contact.energy(unknowns, t_new)
+                elastic = sys_.stored_energy(unknowns, t_new)
                 f_new.copy(f_old)
                 step += 1
                 t_done = t_new
                 state = ContactStepState(step, t_new, unknowns, external, elastic, kinetic,
-                                         result.rounds, control.cuts)
+                                         result.rounds, control.cuts, damped)
                 on_step(state)
                 control.accepted()
         finally:
@@ -225,3 +267,26 @@ class ContactStepper:
                 obj.destroy()
         assert state is not None
         return state
+
+    def _unsettled(self, step: int, t_new: float) -> str:
+        """Count a failed open–close iteration; the message if the step cannot be cut."""
+        chatter = self.contact.chattering
+        self.chatter_cuts += bool(chatter)
+        why = (f"{chatter} contact(s) kept changing state (chattering)" if chatter else
+               f"the open–close iteration did not settle in {self.max_open_close} rounds")
+        return (f"step {step + 1} (t = {t_new:.6g} ms): {why}"
+                + (f" after {self.max_cuts} step halvings" if self.dynamic else "")
+                + " (contact.max_open_close, solver.max_cuts)")
+
+    def _missed(self, step: int, t_new: float, dt: float, missed: float) -> str:
+        """Count a step with a missed contact; the message if the step cannot be cut."""
+        self.missed_contact_cuts += 1
+        tol, reach = self.contact.penetration_tolerance, self.contact.search_distance
+        fix = (f"after {self.max_cuts} step halvings (Δt = {dt:.4g} ms): reduce solver.dt or "
+               "raise solver.max_cuts" if self.dynamic else
+               "a static solve cannot follow a block that moves that far: close the gap, or "
+               "run with effects.inertia = true")
+        return (f"step {step + 1} (t = {t_new:.6g} ms): a vertex penetrated {missed:.3g} mm "
+                f"(tolerance {tol:.3g} mm) into a side it had no contact with at the step "
+                f"start (it moved farther than the contact search distance {reach:.3g} mm, "
+                f"contact.search_distance) {fix}")

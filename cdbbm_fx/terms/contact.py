@@ -36,7 +36,7 @@ from cdbbm_fx.contact.detection import ContactPairs, detect_contacts, vertex_loc
 from cdbbm_fx.contact.law import LOCKED, OPEN, SLIDING, ContactLaw, next_states
 from cdbbm_fx.contact.surface import ContactSurface
 from cdbbm_fx.subblocks.context import SubBlockContext
-from cdbbm_fx.subblocks.kinematics import displacement_modes
+from cdbbm_fx.subblocks.kinematics import displacement_modes, evaluate_displacement
 from cdbbm_fx.subblocks.springs import SpringSet, add_cell_vectors, create_spring_matrix_entries
 from cdbbm_fx.terms.base import Operator, TermBase
 from cdbbm_fx.terms.spring_term import add_coo_to_petsc
@@ -176,6 +176,13 @@ class ContactTerm(TermBase):
         self.pattern_rebuilds = 0
         self.penalty_increases = 0
         self.flip_limit = 4  # state changes of one contact within a step before it is frozen
+        #: Whether a chattering contact is frozen (True) or reported in :attr:`chattering`
+        #: for the stepper to cut the step (False: the dynamic blocks' steps above their
+        #: last cut, since a frozen contact's friction can drive the motion).
+        self.freeze_chattering = True
+        #: Contacts at the flip limit in the last :meth:`check` (all ranks) that were not
+        #: frozen (``freeze_chattering`` off).
+        self.chattering = 0
         self.max_frozen_tension = 0.0
         self.frozen_contacts = 0
 
@@ -257,6 +264,7 @@ class ContactTerm(TermBase):
         )
         self.detections += 1
         self.pairs = pairs
+        self._start_cu = np.array(cu, copy=True)
         n = pairs.size
         state = self._loc_state[pairs.location].copy()
         shear = self._loc_shear[pairs.location].copy()
@@ -460,6 +468,8 @@ class ContactTerm(TermBase):
         this step is frozen closed and sliding (no penetration; friction, when any, at the
         Coulomb limit), as DDA treats faces that keep opening and closing at a crack tip.
         The largest tension such a contact carries is reported (``max_frozen_tension``).
+        With :attr:`freeze_chattering` off such contacts are counted in
+        :attr:`chattering` instead (the stepper cuts the step).
         """
         self.open_close_iterations += 1
         if self.pairs is None or self.pairs.size == 0:
@@ -479,6 +489,10 @@ class ContactTerm(TermBase):
         flipped = new_states != self.states
         self._flips += flipped
         frozen = self._flips >= self.flip_limit
+        chattering = 0
+        if not self.freeze_chattering:
+            chattering = int(np.count_nonzero(frozen))
+            frozen[:] = False
         new_states[frozen] = SLIDING
         self.frozen |= frozen
         sign_changed = int(np.count_nonzero((result.slip_sign != self.slip_sign) & ~frozen))
@@ -494,7 +508,11 @@ class ContactTerm(TermBase):
             self.mark_changed()
         elif resigned:  # a frozen contact's slip direction: its friction force changed
             self.version += 1
-        return int(self.ctx.comm.allreduce(changes))
+        from cdbbm_fx._mpi import allreduce_array
+
+        total = allreduce_array(self.ctx.comm, np.array([changes, chattering]))
+        self.chattering = int(total[1])
+        return int(total[0])
 
     def stiffen(self, factor: float) -> None:
         """Raise the penalty stiffnesses by ``factor`` (DDA's remedy for deep penetration).
@@ -535,7 +553,10 @@ class ContactTerm(TermBase):
         cu = self.ctx.cell_unknowns(unknowns)
         xi = self._xi(cu)
         slip = xi - self.xi_start
-        self._friction_work += float(np.sum(np.abs(self._friction(cu) * slip)))
+        # −F_t·slip where friction opposes the slip: what it took from the motion. A frozen
+        # contact's force may run along its slip and do work on the motion instead: that
+        # is not dissipation and is not booked (the energy balance shows it as a gain)
+        self._friction_work += float(np.sum(np.maximum(-self._friction(cu) * slip, 0.0)))
         shear = np.where(self.states == LOCKED, -self.law.k_shear * (xi - self._anchor), 0.0)
         loc = self.pairs.location
         self._loc_state[:] = OPEN  # locations without a contact this step are open
@@ -544,6 +565,44 @@ class ContactTerm(TermBase):
         self._loc_state[loc] = self.states
         self._loc_shear[loc] = shear
         self._loc_sign[loc] = self.slip_sign
+
+    def missed_penetration(self, unknowns: npt.NDArray[np.float64]) -> float:
+        """Deepest penetration [mm] at ``unknowns`` of a vertex without a closed contact.
+
+        Contacts are detected at the step start within the search distance; a vertex
+        that moves farther in one step passes into a side nobody watches (no contact
+        force, no penetration check). This detects again at ``unknowns`` (the end of the
+        step), with the search window widened by twice the largest vertex displacement
+        of the step, and returns the deepest penetration of a vertex location without
+        a closed contact of this step, 0 when none (collective). Paper Sec. 6, module 3:
+        a step that penetrates is repeated with a smaller time step.
+        """
+        from mpi4py import MPI
+
+        topo = self.ctx.topology
+        cu = self.ctx.cell_unknowns(unknowns)
+        start = getattr(self, "_start_cu", None)
+        moved = 0.0
+        if start is not None and self.surface.size:
+            cells = self.surface.cells
+            X = self.surface.ends.reshape(-1, 2)
+            c2 = np.repeat(cells, 2)
+            du = evaluate_displacement(X, topo.centroids[c2], cu[c2] - start[c2])
+            moved = float(np.sqrt(np.max(np.einsum("ij,ij->i", du, du), initial=0.0)))
+        owned = np.zeros(topo.num_local, bool)
+        owned[: topo.num_owned] = True
+        end = detect_contacts(
+            self.surface, self.locations, topo.centroids, cu,
+            self.search_distance + 2.0 * moved, slave_cells=owned,
+            pair_filter=self._pair_filter if self._neighbours is not None else None,
+        )
+        local = 0.0
+        if end.size:
+            watched = (self.pairs.location[self.states != OPEN] if self.pairs is not None
+                       else np.zeros(0, np.int64))
+            missed = ~np.isin(end.location, watched)
+            local = float(max(0.0, -end.gap[missed].min(initial=0.0)))
+        return float(self.ctx.comm.allreduce(local, op=MPI.MAX))
 
     def reset_trial(self) -> None:
         """Return to the states at the start of the step (a failed attempt)."""
