@@ -33,7 +33,7 @@ from cdbbm_fx.run.guards import ENERGY_GAIN_TOLERANCE, StepGuard
 from cdbbm_fx.run.history import write_csv
 from cdbbm_fx.run.schema import CONTACT, CORE, DYNAMIC, FRACTURE, SOLVER, columns
 from cdbbm_fx.scene import Scene, SceneError
-from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
+from cdbbm_fx.solve.system import SingularSystemError, SubBlockSystem, TermTimer
 from cdbbm_fx.stepping.dynamic import DynamicCrackState, DynamicCrackStepper
 from cdbbm_fx.stepping.linear import DDAStepper, StepState, solve_static
 from cdbbm_fx.stepping.quasi_static import CrackStepState, QuasiStaticCrackStepper, StepFailure
@@ -95,6 +95,38 @@ class CDBBMModel:
         self.measures = Measures(self.ctx, self.parts)
         self.timer.add("setup:terms", time.perf_counter() - t0)
         self.system = SubBlockSystem(self.ctx, self.terms, self.timer)
+        if not scene.effects.inertia and self.cohesive is None:
+            self._check_supports()
+
+    def _check_supports(self) -> None:
+        """A static scene whose body (block) nothing holds fails here, before any solve.
+
+        :func:`cdbbm_fx.solve.supports.find_free_bodies` with the contacts closed at the
+        start; raises :class:`~cdbbm_fx.scene.SceneError` naming the block and the fix.
+        """
+        from cdbbm_fx.solve.supports import describe_free_bodies, find_free_bodies
+
+        blocks = self.ctx.setup.blocks
+        body = np.zeros(self.ctx.topology.num_local, np.int64)
+        if blocks is not None:  # the rectangle holding each sub-block's centroid
+            c = self.ctx.topology.centroids
+            inside = ((c[:, None, 0] > blocks[None, :, 0]) & (c[:, None, 0] < blocks[None, :, 2])
+                      & (c[:, None, 1] > blocks[None, :, 1]) & (c[:, None, 1] < blocks[None, :, 3]))
+            body = np.argmax(inside, axis=1).astype(np.int64)
+        contact = self.contact
+        if contact is not None:  # the contacts of the start, as the static solve sees them
+            counters = (contact.detections, contact.pattern_rebuilds)
+            contact.begin_step(np.zeros(self.ctx.num_local_dofs))
+            contact.detections, contact.pattern_rebuilds = counters
+            contact.needs_new_pattern = False  # the run's matrices are made later
+        K = self.system.assemble(self.system.create_matrix(), Operator.STIFFNESS)
+        try:
+            free = find_free_bodies(self.system, K, body, contact)
+        finally:
+            K.destroy()
+        if free:
+            raise SceneError(describe_free_bodies(free, blocks,
+                                                  boundary_contact=self.scene.contact.boundary))
 
     def run(
         self, out_dir: Path | str | None = None, *, progress: bool = False,
@@ -166,6 +198,11 @@ class CDBBMModel:
         return self.system.stored_energy(unknowns, time)
 
 
+def _failed_check(err: StepFailure) -> str:
+    """The check a step failure fails: ``singular system`` (null pivots) or ``convergence``."""
+    return "singular system" if isinstance(err, SingularSystemError) else "convergence"
+
+
 class _CDBBMStepping(SteppingBase):
     """What every CDBBM stepping shares: the guard, the checkpoint parts, the summary."""
 
@@ -188,7 +225,7 @@ class _CDBBMStepping(SteppingBase):
             self.stepper.run(counted)
         except StepFailure as err:
             raise RunFailure(str(err), step=accepted["steps"] + 1,
-                             check="convergence") from err
+                             check=_failed_check(err)) from err
 
     def parts(self) -> dict[str, Any]:
         """The stepper and every term with state (``{}`` for a run of one solve)."""
@@ -227,8 +264,12 @@ class _LinearStepping(_CDBBMStepping):
             self.start()
             self._run_stepper(on_step)
         else:
-            on_step(solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
-                                 timer=m.timer))
+            try:
+                state = solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
+                                     timer=m.timer)
+            except StepFailure as err:
+                raise RunFailure(str(err), step=1, check=_failed_check(err)) from err
+            on_step(state)
 
     def record(self, state: StepState) -> Record:
         m = self.model

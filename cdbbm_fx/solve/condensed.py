@@ -79,7 +79,7 @@ import numpy as np
 import numpy.typing as npt
 
 from cdbbm_fx.solve.lowrank import spring_blocks
-from cdbbm_fx.solve.system import SubBlockSystem, TermTimer, create_lu_ksp
+from cdbbm_fx.solve.system import SubBlockSystem, TermTimer, check_nonsingular, create_lu_ksp
 from cdbbm_fx.subblocks.kinematics import NUM_UNKNOWNS
 
 __all__ = [
@@ -341,9 +341,11 @@ class CondensedSpace:
         self.solve_seconds = 0.0  # of the column solves (also in the timer's ``solve``)
         self._work = system.create_vector()
         t0 = time.perf_counter()
-        self._ksp = create_lu_ksp(self.comm, prefix=prefix, lu_package=lu_package)
+        self._ksp = create_lu_ksp(self.comm, prefix=prefix, lu_package=lu_package,
+                                  detect_singular=True)
         self._ksp.setOperators(base)
         self._ksp.setUp()
+        check_nonsingular(self._ksp)
         self._factor = self._ksp.getPC().getFactorMatrix()
         self.factorizations = 1
         self.timer.add("factorize", time.perf_counter() - t0)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from cdbbm_fx.solve.system import create_lu_ksp
+from cdbbm_fx.solve.system import check_nonsingular, create_lu_ksp
 from cdbbm_fx.subblocks.kinematics import displacement_modes
 from cdbbm_fx.subblocks.springs import NUM_UNKNOWNS, SpringSet
 
@@ -146,7 +146,8 @@ class SpringLowRankSolver:
                  lu_package: str, max_springs: int = 24, batched: bool = False) -> None:
         if comm.size > 1:
             raise RuntimeError("SpringLowRankSolver is serial; use ReusedFactorSolver under MPI")
-        self.ksp = create_lu_ksp(comm, prefix=prefix, lu_package=lu_package)
+        self.ksp = create_lu_ksp(comm, prefix=prefix, lu_package=lu_package,
+                                 detect_singular=True)
         self.directions = directions
         self.max_springs = max_springs
         self.batched = batched
@@ -188,6 +189,7 @@ class SpringLowRankSolver:
         self._P = A.duplicate(copy=True)
         self.ksp.setOperators(self._P)
         self.ksp.setUp()
+        check_nonsingular(self.ksp)
         self._ref = (k_normal.copy(), k_shear.copy())
         if self._rhs is None:
             self._rhs, self._sol = self._P.createVecs()

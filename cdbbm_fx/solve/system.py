@@ -19,10 +19,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from cdbbm_fx.solve.stepsize import StepFailure
 from cdbbm_fx.subblocks.context import SubBlockContext
 from cdbbm_fx.terms.base import Operator, TermBase, UFLTermBase
 
 __all__ = [
+    "SingularSystemError",
+    "check_nonsingular",
     "ExtendedResidual",
     "LinearSolver",
     "ReusedFactorSolver",
@@ -35,8 +38,13 @@ __all__ = [
 INDEX_MAP_TAG = 4217
 
 
+class SingularSystemError(StepFailure):
+    """The LU found the operator singular (MUMPS null pivots): no meaningful solution."""
+
+
 def create_lu_ksp(comm: Any, *, prefix: str, lu_package: str,
-                  configure: Callable[[Any], None] | None = None) -> Any:
+                  configure: Callable[[Any], None] | None = None,
+                  detect_singular: bool = False) -> Any:
     """A PETSc KSP preconditioned by a direct LU of ``lu_package``, options from ``prefix``.
 
     Args:
@@ -45,9 +53,15 @@ def create_lu_ksp(comm: Any, *, prefix: str, lu_package: str,
         lu_package: ``mumps``, ``superlu_dist`` or ``petsc``.
         configure: Sets the Krylov method (default: ``preonly``, a plain direct solve),
             called before the options database is read.
+        detect_singular: Turn on MUMPS's null-pivot detection (``ICNTL(24) = 1``, under
+            ``prefix`` unless the options database sets it) for :func:`check_nonsingular`.
     """
     from petsc4py import PETSc
 
+    if detect_singular and lu_package == "mumps":
+        options = PETSc.Options()
+        if not options.hasName(f"{prefix}mat_mumps_icntl_24"):
+            options[f"{prefix}mat_mumps_icntl_24"] = 1
     ksp = PETSc.KSP().create(comm)
     ksp.setOptionsPrefix(prefix)
     ksp.setType("preonly")
@@ -59,6 +73,26 @@ def create_lu_ksp(comm: Any, *, prefix: str, lu_package: str,
         pc.setFactorSolverType(lu_package)
     ksp.setFromOptions()
     return ksp
+
+
+def check_nonsingular(ksp: Any) -> None:
+    """Raise :class:`SingularSystemError` if the LU of ``ksp`` met null pivots (collective).
+
+    MUMPS with ``ICNTL(24) = 1`` (:func:`create_lu_ksp` ``detect_singular``) counts the
+    pivots below its threshold in ``INFOG(28)`` and solves around them, returning one of
+    many solutions; a body nothing holds gives three (its rigid motions). Without the
+    detection it divides by round-off instead (a floating block: −1.9e5 mm). Other
+    packages are not checked.
+    """
+    pc = ksp.getPC()
+    if pc.getType() != "lu" or pc.getFactorSolverType() != "mumps":
+        return
+    nulls = int(pc.getFactorMatrix().getMumpsInfog(28))
+    if nulls > 0:
+        raise SingularSystemError(
+            f"the stiffness matrix is singular: the LU (MUMPS) found {nulls} null pivot(s), "
+            "e.g. a body that no support, contact or inertia holds; its solution would be "
+            "meaningless (check the supports, or run with effects.inertia = true)")
 
 
 class TermTimer:
@@ -301,7 +335,8 @@ class LinearSolver:
         refinement_sweeps: int = 3,
     ) -> None:
 
-        self.ksp = create_lu_ksp(comm, prefix=prefix, lu_package=lu_package)
+        self.ksp = create_lu_ksp(comm, prefix=prefix, lu_package=lu_package,
+                                 detect_singular=True)
         self.V = V
         self.refinement_sweeps = refinement_sweeps
         self.solves = 0
@@ -319,6 +354,7 @@ class LinearSolver:
 
         self.ksp.solve(b, x)
         self._check()
+        check_nonsingular(self.ksp)
         if self._residual is not None:
             r, dx = b.duplicate(), b.duplicate()
             for _ in range(self.refinement_sweeps):
@@ -372,7 +408,8 @@ class ReusedFactorSolver:
             ksp.setTolerances(rtol=rtol, atol=0.0, max_it=max_krylov)
             ksp.setGMRESRestart(max_krylov + 1)
 
-        self.ksp = create_lu_ksp(comm, prefix=prefix, lu_package=lu_package, configure=gmres)
+        self.ksp = create_lu_ksp(comm, prefix=prefix, lu_package=lu_package, configure=gmres,
+                                 detect_singular=True)
         self.max_krylov = max_krylov
         self._P: Any = None
         self.factorizations = 0
@@ -388,6 +425,7 @@ class ReusedFactorSolver:
         self.ksp.getPC().setReusePreconditioner(False)
         self.ksp.setOperators(A, self._P)
         self.ksp.setUp()
+        check_nonsingular(self.ksp)
         self.ksp.getPC().setReusePreconditioner(True)
         self.factorizations += 1
         self.factor_seconds += time.perf_counter() - t0
