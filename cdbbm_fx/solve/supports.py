@@ -8,7 +8,7 @@ motions r. LU on it does not fail but returns the load divided by round-off (a f
 the solve every body (a block of ``geometry.blocks``, or the whole mesh) and every group
 of bodies joined by the contacts closed at the start is offered its three rigid motions,
 the translations x, y and the rotation about its centroid, scaled to 1 mm at the
-farthest sub-block centroid, the other bodies at rest; the energy ``rᵀ (K + K_c) r``
+farthest sub-block vertex, the other bodies at rest; the energy ``rᵀ (K + K_c) r``
 [N·mm] of a held motion is of the order of its supports' stiffness (fixed points
 1000 E·B, contact springs E·B), that of a free one is round-off (ε times the bonding
 springs). A motion whose energy is below :data:`FREE_MODE_TOLERANCE` × the largest
@@ -45,16 +45,20 @@ class FreeBody(NamedTuple):
     modes: tuple[str, ...]
 
 
-def _rigid_modes(centroids: npt.NDArray[np.float64],
+def _rigid_modes(centroids: npt.NDArray[np.float64], vertices: npt.NDArray[np.float64],
                  comm: Any) -> npt.NDArray[np.float64]:
-    """``(3, n, 6)`` sub-block unknowns of the rigid motions of the cells (Eq. 1)."""
+    """``(3, n, 6)`` sub-block unknowns of the rigid motions of the cells (Eq. 1).
+
+    ``vertices`` ``(n, k, 2)`` [mm]: the rotation moves the farthest one by 1 mm.
+    """
     from mpi4py import MPI
 
     n = centroids.shape[0]
     count = comm.allreduce(n)
     centre = comm.allreduce(centroids.sum(axis=0)) / max(count, 1)
     rel = centroids - centre
-    radius = comm.allreduce(float(np.sqrt((rel**2).sum(axis=1)).max(initial=0.0)), op=MPI.MAX)
+    far = np.sqrt(((vertices - centre) ** 2).sum(axis=-1)).max(initial=0.0)
+    radius = comm.allreduce(float(far), op=MPI.MAX)
     r = np.zeros((3, n, 6))
     r[0, :, 0] = 1.0
     r[1, :, 1] = 1.0
@@ -108,7 +112,8 @@ def find_free_bodies(system: Any, K: Any, body: npt.NDArray[np.int64],
         for members in tested:
             cells = np.flatnonzero(np.isin(body, members))
             mine = cells[cells < owned]
-            modes = _rigid_modes(ctx.topology.centroids[mine], comm)
+            modes = _rigid_modes(ctx.topology.centroids[mine], ctx.topology.polygons[mine],
+                                 comm)
             dofs = ctx.cell_blocks[mine][:, None] * 6 + np.arange(6)
             local = diagonal.getArray()[dofs[:, :2]].max(initial=0.0) if mine.size else 0.0
             scale = comm.allreduce(float(local), op=_max())
