@@ -19,8 +19,9 @@ wrong curve through:
 - *energy gain* (dynamic runs of bodies in contact, the blocks): the DDA step with frozen
   contact states is dissipative (Newmark β = ½, γ = 1: each step loses ½ ΔaᵀKΔa), so the
   total energy ``E = K + U + D + D_ratio − W`` of a step may only fall, up to round-off.
-  What penalty contact creates (a penalty raised on a contact that starts the step
-  penetrating, contacts detected again on a moved geometry) is summed over the steps,
+  What penalty contact creates (a frozen chattering contact whose friction drives the
+  motion, contacts detected again on a moved geometry, a sudden press: docs/contact.md)
+  is summed over the steps,
   ``G_n = Σ_k max(0, E_k − E_{k−1})``, and the run stops once
   ``G_n > ENERGY_GAIN_TOLERANCE · S_n``, S_n the run's energy scale: the largest |W|, U
   or K so far, and at least the work of the loads over the penetration tolerance (a
@@ -142,9 +143,9 @@ class StepGuard:
                 f"{where}: check 'energy gain' failed: the DDA steps created "
                 f"{self.energy_created:.4g} N·mm (K + U + D − W grew step by step), more "
                 f"than {self.energy_gain:g} × the run's energy scale "
-                f"{self.energy_scale:.4g} N·mm; penalty contact gains energy when a step "
-                "ends deep in a contact: reduce solver.dt, or lower contact.stiffness "
-                "(a penalty raised on a penetrating contact creates energy)",
+                f"{self.energy_scale:.4g} N·mm: penalty contact with the open–close "
+                "iteration created it; try a smaller solver.dt or another contact.stiffness "
+                "(docs/contact.md, energy of dynamic block runs)",
                 step=self._step, check="energy gain")
 
     def _check_springs(self, where: str) -> None:

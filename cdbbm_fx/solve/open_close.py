@@ -93,5 +93,5 @@ def iterate_open_close(
             contact.stiffen(penalty_factor(penetration, contact.penetration_tolerance))
             rounds = 0
             continue
-        if rounds >= max_rounds or getattr(contact, "chattering", 0):
+        if rounds >= max_rounds or int(getattr(contact, "chattering", 0)) > 0:
             return OpenCloseResult(False, rounds)

@@ -24,13 +24,13 @@ from cdbbm_fx.subblocks.context import SubBlockContext
 from cdbbm_fx.terms.base import Operator, TermBase, UFLTermBase
 
 __all__ = [
-    "SingularSystemError",
-    "check_nonsingular",
     "ExtendedResidual",
     "LinearSolver",
     "ReusedFactorSolver",
+    "SingularSystemError",
     "SubBlockSystem",
     "TermTimer",
+    "check_nonsingular",
     "create_lu_ksp",
 ]
 
@@ -61,7 +61,7 @@ def create_lu_ksp(comm: Any, *, prefix: str, lu_package: str,
     if detect_singular and lu_package == "mumps":
         options = PETSc.Options()
         if not options.hasName(f"{prefix}mat_mumps_icntl_24"):
-            options[f"{prefix}mat_mumps_icntl_24"] = 1
+            options.setValue(f"{prefix}mat_mumps_icntl_24", 1)
     ksp = PETSc.KSP().create(comm)
     ksp.setOptionsPrefix(prefix)
     ksp.setType("preonly")
