@@ -473,7 +473,7 @@ class ContactTerm(TermBase):
         """
         self.open_close_iterations += 1
         if self.pairs is None or self.pairs.size == 0:
-            return int(self.ctx.comm.allreduce(0))
+            return self._reduce_changes(0, 0)  # the same collective as the ranks with pairs
         cu = self.ctx.cell_unknowns(unknowns)
         gap, xi = self._gap(cu), self._xi(cu)
         trial_shear = -self.law.k_shear * (xi - self._anchor)
@@ -508,6 +508,13 @@ class ContactTerm(TermBase):
             self.mark_changed()
         elif resigned:  # a frozen contact's slip direction: its friction force changed
             self.version += 1
+        return self._reduce_changes(changes, chattering)
+
+    def _reduce_changes(self, changes: int, chattering: int) -> int:
+        """Sum the changes and the unfrozen chattering contacts over the ranks (collective).
+
+        Sets :attr:`chattering`; returns the changes.
+        """
         from cdbbm_fx._mpi import allreduce_array
 
         total = allreduce_array(self.ctx.comm, np.array([changes, chattering]))
