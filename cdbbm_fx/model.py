@@ -29,11 +29,11 @@ from cdbbm_fx._threads import limit_blas_threads
 from cdbbm_fx.output.measures import Measures, region_centre
 from cdbbm_fx.output.post import PointDisplacement
 from cdbbm_fx.run import Record, RunFailure, RunResult, SteppingBase, run_model
-from cdbbm_fx.run.guards import StepGuard
+from cdbbm_fx.run.guards import ENERGY_GAIN_TOLERANCE, StepGuard
 from cdbbm_fx.run.history import write_csv
 from cdbbm_fx.run.schema import CONTACT, CORE, DYNAMIC, FRACTURE, SOLVER, columns
 from cdbbm_fx.scene import Scene, SceneError
-from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
+from cdbbm_fx.solve.system import SingularSystemError, SubBlockSystem, TermTimer
 from cdbbm_fx.stepping.dynamic import DynamicCrackState, DynamicCrackStepper
 from cdbbm_fx.stepping.linear import DDAStepper, StepState, solve_static
 from cdbbm_fx.stepping.quasi_static import CrackStepState, QuasiStaticCrackStepper, StepFailure
@@ -95,6 +95,38 @@ class CDBBMModel:
         self.measures = Measures(self.ctx, self.parts)
         self.timer.add("setup:terms", time.perf_counter() - t0)
         self.system = SubBlockSystem(self.ctx, self.terms, self.timer)
+        if not scene.effects.inertia and self.cohesive is None:
+            self._check_supports()
+
+    def _check_supports(self) -> None:
+        """A static scene whose body (block) nothing holds fails here, before any solve.
+
+        :func:`cdbbm_fx.solve.supports.find_free_bodies` with the contacts closed at the
+        start; raises :class:`~cdbbm_fx.scene.SceneError` naming the block and the fix.
+        """
+        from cdbbm_fx.solve.supports import describe_free_bodies, find_free_bodies
+
+        blocks = self.ctx.setup.blocks
+        body = np.zeros(self.ctx.topology.num_local, np.int64)
+        if blocks is not None:  # the rectangle holding each sub-block's centroid
+            c = self.ctx.topology.centroids
+            inside = ((c[:, None, 0] > blocks[None, :, 0]) & (c[:, None, 0] < blocks[None, :, 2])
+                      & (c[:, None, 1] > blocks[None, :, 1]) & (c[:, None, 1] < blocks[None, :, 3]))
+            body = np.argmax(inside, axis=1).astype(np.int64)
+        contact = self.contact
+        if contact is not None:  # the contacts of the start, as the static solve sees them
+            counters = (contact.detections, contact.pattern_rebuilds)
+            contact.begin_step(np.zeros(self.ctx.num_local_dofs))
+            contact.detections, contact.pattern_rebuilds = counters
+            contact.needs_new_pattern = False  # the run's matrices are made later
+        K = self.system.assemble(self.system.create_matrix(), Operator.STIFFNESS)
+        try:
+            free = find_free_bodies(self.system, K, body, contact)
+        finally:
+            K.destroy()
+        if free:
+            raise SceneError(describe_free_bodies(free, blocks,
+                                                  boundary_contact=self.scene.contact.boundary))
 
     def run(
         self, out_dir: Path | str | None = None, *, progress: bool = False,
@@ -163,8 +195,12 @@ class CDBBMModel:
 
     def stiffness_energy(self, unknowns: npt.NDArray[np.float64], time: float) -> float:
         """Energy stored in every stiffness term [N·mm] (collective)."""
-        return sum(self.comm.allreduce(term.energy(unknowns, time)) for term in self.terms
-                   if term.operator is Operator.STIFFNESS)
+        return self.system.stored_energy(unknowns, time)
+
+
+def _failed_check(err: StepFailure) -> str:
+    """The check a step failure fails: ``singular system`` (null pivots) or ``convergence``."""
+    return "singular system" if isinstance(err, SingularSystemError) else "convergence"
 
 
 class _CDBBMStepping(SteppingBase):
@@ -189,7 +225,7 @@ class _CDBBMStepping(SteppingBase):
             self.stepper.run(counted)
         except StepFailure as err:
             raise RunFailure(str(err), step=accepted["steps"] + 1,
-                             check="convergence") from err
+                             check=_failed_check(err)) from err
 
     def parts(self) -> dict[str, Any]:
         """The stepper and every term with state (``{}`` for a run of one solve)."""
@@ -228,8 +264,12 @@ class _LinearStepping(_CDBBMStepping):
             self.start()
             self._run_stepper(on_step)
         else:
-            on_step(solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
-                                 timer=m.timer))
+            try:
+                state = solve_static(m.system, prefix=s.petsc_prefix, lu_package=s.lu_package,
+                                     timer=m.timer)
+            except StepFailure as err:
+                raise RunFailure(str(err), step=1, check=_failed_check(err)) from err
+            on_step(state)
 
     def record(self, state: StepState) -> Record:
         m = self.model
@@ -453,16 +493,26 @@ class _ContactStepping(_CDBBMStepping):
 
     DDA steps (or one static solve) with the open–close iteration. ``delta``/``delta_y``
     and ``load`` are the setup's (the tracked block's mean translation, the total normal
-    contact force); the dissipated energy is the friction's.
+    contact force); the dissipated energy is the friction's. A dynamic run is held to its
+    energy: the guard's *energy gain* check (:data:`~cdbbm_fx.run.guards.ENERGY_GAIN_TOLERANCE`).
     """
 
-    columns = columns(CORE, ("delta_y",), CONTACT, ("cuts",))
+    def __init__(self, model: CDBBMModel) -> None:
+        super().__init__(model)
+        dynamic = model.scene.effects.inertia
+        if dynamic:
+            self.guard.energy_gain = ENERGY_GAIN_TOLERANCE
+        self.columns = columns(CORE, ("delta_y",), CONTACT, ("cuts",),
+                               ("damped_energy",) if dynamic else ())
 
     def execute(self, on_step: Callable[[Any], None]) -> None:
-        from cdbbm_fx.stepping.contact import ContactStepper
+        from cdbbm_fx.stepping.contact import ContactStepper, compute_load_magnitude
 
         m, s = self.model, self.model.scene.solver
         assert m.contact is not None
+        if self.guard.energy_gain is not None:  # moving the loads by the penetration tolerance
+            self.guard.energy_floor = (m.contact.penetration_tolerance
+                                       * compute_load_magnitude(m.system, s.t_end))
         self.stepper = ContactStepper(
             m.system, m.contact, dt=s.dt, t_end=s.t_end, dynamic_ratio=s.dynamic_ratio,
             max_open_close=m.scene.contact.max_open_close, max_cuts=s.max_cuts,
@@ -492,6 +542,7 @@ class _ContactStepping(_CDBBMStepping):
             "cuts": state.cuts,
             "contacts_closed": counts["sliding"] + counts["locked"],
             "penetration": contact.penetration(state.unknowns),
+            "damped_energy": state.damped_energy,
         }
         return Record(row, work=state.external_work, unknowns=state.unknowns)
 
@@ -503,6 +554,8 @@ class _ContactStepping(_CDBBMStepping):
         summary["contact"] = {
             "open_close_iterations": contact.open_close_iterations,
             "step_cuts": st.total_cuts if st is not None else 0,
+            "chatter_cuts": st.chatter_cuts if st is not None else 0,
+            "missed_contact_cuts": st.missed_contact_cuts if st is not None else 0,
             "max_penetration": contact.max_penetration,
             "penetration_tolerance": contact.penetration_tolerance,
             "pattern_rebuilds": contact.pattern_rebuilds,
@@ -512,3 +565,6 @@ class _ContactStepping(_CDBBMStepping):
             "final_states": contact.counts(),
             **contact.chatter_report(),
         }
+        if self.guard.energy_gain is not None:
+            summary["energy_created"] = self.guard.energy_created
+            summary["energy_scale"] = self.guard.energy_scale
