@@ -635,7 +635,8 @@ class ContactTerm(TermBase):
         end = detect_contacts(
             self.surface, self.locations, topo.centroids, cu,
             self.search_distance + 2.0 * moved, slave_cells=owned,
-            pair_filter=self._pair_filter if self._neighbours is not None else None,
+            pair_filter=self._pair_filter if self._layout is not None else None,
+            cell_order=topo.original_cells,
         )
         local = 0.0
         if end.size:
