@@ -25,8 +25,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from cdbbm_fx.params import SECTIONS, ParameterError, ParameterWarning
-from cdbbm_fx.run.folder_lock import FolderBusy
 from cdbbm_fx.plugins import command_hooks, load_method, method_names
+from cdbbm_fx.run.folder_lock import FolderBusy
 from cdbbm_fx.run.status import EXIT_BAD_INPUT
 from cdbbm_fx.scene import CASES, create_scene
 

@@ -21,7 +21,7 @@ try:
 except ImportError:  # pragma: no cover - not POSIX
     fcntl = None  # type: ignore[assignment]
 
-__all__ = ["FolderBusy", "LOCK_NAME", "folder_lock"]
+__all__ = ["LOCK_NAME", "FolderBusy", "folder_lock"]
 
 #: The lock file in a run folder.
 LOCK_NAME = ".lock"
@@ -42,7 +42,7 @@ def folder_lock(out: Path | None, comm: Any) -> Iterator[None]:
     busy = False
     if out is not None and comm.rank == 0 and fcntl is not None:
         out.mkdir(parents=True, exist_ok=True)
-        handle = open(out / LOCK_NAME, "a")  # noqa: SIM115 - held until the run ends
+        handle = open(out / LOCK_NAME, "a")  # held open until the run ends
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
