@@ -36,7 +36,7 @@ import numpy.typing as npt
 from cdbbm_fx.solve.linear import LinearBackend
 from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
 
-__all__ = ["SpringProblem", "add_local_forces"]
+__all__ = ["SpringProblem", "add_local_forces", "copy_with_ghosts"]
 
 
 def add_local_forces(vector: Any, local: npt.NDArray[np.float64]) -> Any:
@@ -55,6 +55,18 @@ def add_local_forces(vector: Any, local: npt.NDArray[np.float64]) -> Any:
         loc.array[:] = local
     vector.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
     return vector
+
+
+def copy_with_ghosts(src: Any, dst: Any) -> None:
+    """``dst = src`` on the owned and the ghost entries (``VecCopy`` copies the owned ones).
+
+    For the committed unknowns of a step, whose ghosts the energies, the contact detection
+    and the checkpoints read on every rank. A condensed vector's ``ghostUpdate`` does nothing.
+    """
+    from petsc4py import PETSc
+
+    src.copy(dst)
+    dst.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
 
 class SpringProblem:

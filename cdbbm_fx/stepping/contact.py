@@ -55,6 +55,7 @@ from cdbbm_fx.solve import (
     create_step_controller,
     iterate_open_close,
 )
+from cdbbm_fx.solve.problem import copy_with_ghosts
 from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
 from cdbbm_fx.terms.base import Operator
 from cdbbm_fx.terms.contact import ContactTerm
@@ -235,8 +236,7 @@ class ContactStepper:
                     continue
                 self.penetration_exceeded += result.over_tolerance
                 external += 0.5 * float(f_old.dot(da) + f_new.dot(da))
-                x.copy(a)
-                a.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+                copy_with_ghosts(x, a)
                 kinetic = 0.0
                 if M is not None:
                     v.scale(-1.0)

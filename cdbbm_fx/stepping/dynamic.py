@@ -75,6 +75,7 @@ from cdbbm_fx.solve import (
     newton,
 )
 from cdbbm_fx.solve.lowrank import compute_spring_directions, low_rank_applies
+from cdbbm_fx.solve.problem import copy_with_ghosts
 from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
 from cdbbm_fx.stepping.quasi_static import POLISH_BELOW, STALL_LIMIT
 from cdbbm_fx.terms.base import Operator
@@ -275,9 +276,7 @@ class DynamicCrackStepper:
                                       mode=PETSc.ScatterMode.FORWARD)
                         damped += (1.0 - self.ratio**2) * raw
                         kinetic = self.ratio**2 * raw
-                    x.copy(a)  # VecCopy copies the owned entries only: refresh the ghosts,
-                    # which the energies, the contact detection and the checkpoint read
-                    a.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+                    copy_with_ghosts(x, a)
                     t_done += h
                     step += 1
                     with a.localForm() as loc:

@@ -58,6 +58,7 @@ from cdbbm_fx.solve.condensed import (
 )
 from cdbbm_fx.solve.condensed_contact import CondensedContact
 from cdbbm_fx.solve.linear import KrylovSolve, WoodburySolve
+from cdbbm_fx.solve.problem import copy_with_ghosts
 from cdbbm_fx.solve.system import SubBlockSystem, TermTimer
 from cdbbm_fx.terms.base import Operator
 from cdbbm_fx.terms.cohesive import CohesiveTerm
@@ -79,14 +80,6 @@ POLISH_BELOW = 1e-3
 #: A converged Newton iterate is tightened (:func:`cdbbm_fx.solve.newton.tighten`: full
 #: steps kept while they lower ‖r‖) down to this times ‖b‖.
 TIGHTEN_BELOW = 1e-15
-
-
-def _copy_with_ghosts(src: Any, dst: Any) -> None:
-    """``dst = src`` with the ghost entries too (``VecCopy`` copies the owned ones only)."""
-    from petsc4py import PETSc
-
-    src.copy(dst)
-    dst.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
 
 
 class CrackStepState(NamedTuple):
@@ -245,7 +238,7 @@ class QuasiStaticCrackStepper:
         first, first_cuts = 0, 0
         if self._resume is not None:
             first, t_done, step, first_cuts = self._start_from_checkpoint(x)
-        _copy_with_ghosts(x, committed)
+        copy_with_ghosts(x, committed)
         try:
             for index in range(first, self.num_steps):
                 t_target = self.times[index]
@@ -259,7 +252,7 @@ class QuasiStaticCrackStepper:
                     self.total_iterations += its
                     if ok:
                         problem.commit(x)
-                        _copy_with_ghosts(x, committed)  # the contact detection reads them
+                        copy_with_ghosts(x, committed)  # the contact detection reads them
                         t_done = t_new
                         step += 1
                         with x.localForm() as loc:
@@ -273,7 +266,7 @@ class QuasiStaticCrackStepper:
                         control.accepted()
                         continue
                     problem.reset_trial()
-                    _copy_with_ghosts(committed, x)
+                    copy_with_ghosts(committed, x)
                     self.total_cuts += 1
                     if not control.cut():
                         raise StepFailure(
