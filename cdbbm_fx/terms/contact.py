@@ -196,6 +196,8 @@ class ContactTerm(TermBase):
         self.pattern_rebuilds = 0
         self.penalty_increases = 0
         self.flip_limit = 4  # state changes of one contact within a step before it is frozen
+        #: Cell unknowns at the last :meth:`begin_step` (how far vertices moved since).
+        self._start_cu: npt.NDArray[np.float64] | None = None
         #: Whether a chattering contact is frozen (True) or reported in :attr:`chattering`
         #: for the stepper to cut the step (False: the dynamic blocks' steps above their
         #: last cut, since a frozen contact's friction can drive the motion).
@@ -261,18 +263,26 @@ class ContactTerm(TermBase):
         self.surface.activate(failed_rows)
 
     # -- the step ------------------------------------------------------------------------
+    def _detect(self, cu: npt.NDArray[np.float64], distance: float) -> ContactPairs:
+        """This rank's contacts at cell unknowns ``cu`` within ``distance`` [mm].
+
+        Vertices of owned sub-blocks against the sides the matrix layout can pair them
+        with; at a vertex, the slave cell first in the mesh input wins, then its master.
+        """
+        topo = self.ctx.topology
+        owned = np.zeros(topo.num_local, bool)
+        owned[: topo.num_owned] = True
+        return detect_contacts(
+            self.surface, self.locations, topo.centroids, cu, distance, slave_cells=owned,
+            pair_filter=self._pair_filter if self._layout is not None else None,
+            cell_order=topo.original_cells,
+        )
+
     def begin_step(self, unknowns: npt.NDArray[np.float64]) -> None:
         """Detect the contacts of the committed configuration and set their states."""
         topo = self.ctx.topology
         cu = self.ctx.cell_unknowns(unknowns)
-        owned = np.zeros(topo.num_local, bool)
-        owned[: topo.num_owned] = True
-        pairs = detect_contacts(
-            self.surface, self.locations, topo.centroids, cu, self.search_distance,
-            slave_cells=owned,
-            pair_filter=self._pair_filter if self._layout is not None else None,
-            cell_order=topo.original_cells,
-        )
+        pairs = self._detect(cu, self.search_distance)
         if self._layout is not None:  # one contact per location over all ranks
             keep = keep_rank_winners(
                 self.ctx.comm, self._location_keys[pairs.location],
@@ -535,8 +545,6 @@ class ContactTerm(TermBase):
 
         Sets :attr:`chattering`; returns the changes.
         """
-        from cdbbm_fx._mpi import allreduce_array
-
         total = allreduce_array(self.ctx.comm, np.array([changes, chattering]))
         self.chattering = int(total[1])
         return int(total[0])
@@ -622,7 +630,7 @@ class ContactTerm(TermBase):
 
         topo = self.ctx.topology
         cu = self.ctx.cell_unknowns(unknowns)
-        start = getattr(self, "_start_cu", None)
+        start = self._start_cu
         moved = 0.0
         if start is not None and self.surface.size:
             cells = self.surface.cells
@@ -630,14 +638,7 @@ class ContactTerm(TermBase):
             c2 = np.repeat(cells, 2)
             du = evaluate_displacement(X, topo.centroids[c2], cu[c2] - start[c2])
             moved = float(np.sqrt(np.max(np.einsum("ij,ij->i", du, du), initial=0.0)))
-        owned = np.zeros(topo.num_local, bool)
-        owned[: topo.num_owned] = True
-        end = detect_contacts(
-            self.surface, self.locations, topo.centroids, cu,
-            self.search_distance + 2.0 * moved, slave_cells=owned,
-            pair_filter=self._pair_filter if self._layout is not None else None,
-            cell_order=topo.original_cells,
-        )
+        end = self._detect(cu, self.search_distance + 2.0 * moved)
         local = 0.0
         if end.size:
             watched = (self.pairs.location[self.states != OPEN] if self.pairs is not None
